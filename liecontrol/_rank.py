@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -241,7 +242,7 @@ def pivot(
 
     Columns of norm ``≤ tol·scale`` are zero; the others are normalised and
     taken by largest residual after projection on the basis while it exceeds
-    ``tol`` (pivoted Gram–Schmidt).
+    ``tol`` (pivoted Gram–Schmidt; ties go to the first word).
 
     Returns
     -------
@@ -253,27 +254,42 @@ def pivot(
     rejected_max : float
         Largest residual or relative norm of a word not taken (0 if none).
     """
+    # plain Python on lists: for the few short vectors of one depth this is faster than NumPy's per-call cost
     n = basis.shape[0]
-    norms = np.linalg.norm(values, axis=1)
-    candidates: dict[str, np.ndarray] = {}
-    rejected_max, kept_min, chosen = 0.0, np.inf, []
-    for w, v, nv in zip(words, values, norms):
-        if scale > 0 and nv > tol * scale:
-            candidates[w] = v / nv
-        elif scale > 0:
+    rows = np.asarray(values, dtype=float).reshape(len(words), n).tolist()
+    cols = basis.T.tolist()
+    rejected_max, kept_min, chosen = 0.0, math.inf, []
+    if not scale > 0:
+        return basis, chosen, kept_min, rejected_max
+    cand: list[list[Any]] = []  # [word, residual, norm]
+    for w, v in zip(words, rows):
+        nv = math.sqrt(math.fsum(a * a for a in v))
+        if nv > tol * scale:
+            u = [a / nv for a in v]
+            for q in cols:
+                c = math.fsum(a * b for a, b in zip(u, q))
+                u = [a - c * b for a, b in zip(u, q)]
+            cand.append([w, u, nv])
+        else:
             rejected_max = max(rejected_max, nv / scale)
-    while candidates and basis.shape[1] < n:
-        res = {w: u - basis @ (basis.T @ u) for w, u in candidates.items()}
-        best = max(res, key=lambda w: np.linalg.norm(res[w]))
-        r = float(np.linalg.norm(res[best]))
+    while cand and len(cols) < n:
+        rn = [math.sqrt(math.fsum(a * a for a in c[1])) for c in cand]
+        best = max(range(len(cand)), key=rn.__getitem__)  # first largest, in the order of the words
+        r = rn[best]
         if r <= tol:
             break
-        basis = np.column_stack([basis, res[best] / r])
-        chosen.append(best)
-        kept_min = min(kept_min, float(norms[words.index(best)]) / scale)
-        del candidates[best]
-    for u in candidates.values():
-        rejected_max = max(rejected_max, float(np.linalg.norm(u - basis @ (basis.T @ u))))
+        w, u, nv = cand.pop(best)
+        q = [a / r for a in u]
+        cols.append(q)
+        chosen.append(w)
+        kept_min = min(kept_min, nv / scale)
+        for c in cand:  # project the remaining candidates off the new direction
+            cc = math.fsum(a * b for a, b in zip(c[1], q))
+            c[1] = [a - cc * b for a, b in zip(c[1], q)]
+    for c in cand:
+        rejected_max = max(rejected_max, math.sqrt(math.fsum(a * a for a in c[1])))
+    if chosen:
+        basis = np.array(cols, dtype=float).T.reshape(n, len(cols))
     return basis, chosen, kept_min, rejected_max
 
 
@@ -432,6 +448,31 @@ def _exact_rank_test(
     return dataclasses.replace(report, decision="uncertified", certificate=decision.certificate)
 
 
+@dataclass(frozen=True)
+class _Plan:
+    """The Hall words of a rank test up to ``top``, grouped for few compiled calls (cached per system)."""
+
+    levels: tuple[tuple[str, ...], ...]  # canonical words of depth 1..top
+    first: int  # the lowest depth at which rank n is possible (cumulative count >= n), capped at top
+    cumulative: tuple[tuple[str, ...], ...]  # words of depth <= k, k = 1..top
+    bounds: tuple[int, ...]  # cumulative[k-1] = words[: bounds[k]]
+
+
+def _plan(system: DriftlessSystem, top: int) -> _Plan:
+    plans = system._cache.__dict__.setdefault("rank_plans", {})
+    plan = plans.get(top)
+    if plan is None:
+        by_depth = _hall_by_depth(system, top)
+        levels = tuple(system.canonical_words(by_depth[k])[0] if by_depth.get(k) else () for k in range(1, top + 1))
+        bounds = [0]
+        for lv in levels:
+            bounds.append(bounds[-1] + len(lv))
+        cumulative = tuple(tuple(w for lv in levels[:k] for w in lv) for k in range(1, top + 1))
+        first = next((k for k in range(1, top + 1) if bounds[k] >= system.dimension), top)
+        plan = plans[top] = _Plan(levels, first, cumulative, tuple(bounds))
+    return plan
+
+
 def _numeric_rank_test(
     system: DriftlessSystem,
     point: np.ndarray,
@@ -440,56 +481,61 @@ def _numeric_rank_test(
     adaptive: bool,
     tol: float,
 ) -> RankReport:
-    """The floating-point rank test (see :func:`rank_test`)."""
+    """The floating-point rank test (see :func:`rank_test`).
+
+    The words of every depth that must be evaluated anyway (all of them for a
+    fixed ``depth``; up to the lowest depth where rank ``n`` is possible when
+    adaptive) come from one compiled call, so shared sub-brackets are computed
+    once; deeper levels, when the rank is still short, one call each.
+    """
     n = system.dimension
-    by_depth = _hall_by_depth(system, top)
+    plan = _plan(system, top)
     pts = point.reshape(1, n)
-    pmat = np.array([[param_values[k]] for k in system.param_names]).reshape(len(system.param_names), 1)
+    pmat = np.array([param_values[k] for k in system.param_names], dtype=float).reshape(-1, 1)
+
+    first = top if not adaptive else plan.first
+    block = plan.cumulative[first - 1]
+    all_values = system._values(block, pts, pmat)[0].T if block else np.zeros((0, n))  # (K, n)
 
     basis = np.zeros((n, 0))
     spanning: list[str] = []
-    words: list[str] = []
-    values: list[np.ndarray] = []
     growth: list[int] = []
+    chunks: list[np.ndarray] = []
     scale = 0.0
     rejected_max = 0.0
     kept_min = np.inf
     reached = 0
     for k in range(1, top + 1):
-        level = by_depth.get(k, [])
+        level = plan.levels[k - 1]
         reached = k
         if level:
-            key, _ = system.canonical_words(level)
-            vals = system._values(key, pts, pmat)[0].T  # (K_k, n): inputs checked once by rank_test
-            words.extend(level)
-            values.extend(vals)
-            norms = np.linalg.norm(vals, axis=1)
-            scale = max(scale, float(norms.max()))
-            basis, chosen, kept, rejected = pivot(basis, level, vals, scale, tol)
+            if k <= first:
+                vals = all_values[plan.bounds[k - 1]: plan.bounds[k]]
+            else:
+                vals = system._values(level, pts, pmat)[0].T
+            chunks.append(vals)
+            scale = max(scale, float(np.sqrt(np.einsum("kn,kn->k", vals, vals)).max()))
+            basis, chosen, kept, rejected = pivot(basis, list(level), vals, scale, tol)
             spanning.extend(chosen)
             kept_min, rejected_max = min(kept_min, kept), max(rejected_max, rejected)
         growth.append(basis.shape[1])
         if adaptive and basis.shape[1] == n:
             break
 
-    word_values = np.array(values).reshape(len(values), n)
-    span_values = np.array([word_values[words.index(w)] for w in spanning]).reshape(len(spanning), n)
+    words = plan.cumulative[reached - 1]
+    word_values = np.concatenate(chunks, axis=0) if chunks else np.zeros((0, n))
+    position = {w: i for i, w in enumerate(words)}
+    span_values = word_values[[position[w] for w in spanning]].reshape(len(spanning), n)
 
-    def normalised(mat: np.ndarray) -> np.ndarray:
-        norms = np.linalg.norm(mat, axis=1)
-        keep = norms > tol * scale if scale > 0 else np.zeros(len(norms), bool)
-        out = np.zeros_like(mat)
-        out[keep] = mat[keep] / norms[keep, None]
-        return out
-
-    sv_all = np.linalg.svd(normalised(word_values).T, compute_uv=False) if words else np.zeros(0)
-    sv_span = np.linalg.svd(normalised(span_values).T, compute_uv=False) if spanning else np.zeros(0)
+    norms = np.sqrt(np.einsum("kn,kn->k", word_values, word_values))
+    keep = norms > tol * scale if scale > 0 else np.zeros(len(norms), bool)
+    normalised = np.zeros_like(word_values)
+    normalised[keep] = word_values[keep] / norms[keep, None]
+    sv_all = np.linalg.svd(normalised.T, compute_uv=False) if len(words) else np.zeros(0)
+    sv_span = (np.linalg.svd(normalised[[position[w] for w in spanning]].T, compute_uv=False)
+               if spanning else np.zeros(0))
     rank = len(spanning)
-    if rank < n:
-        q, _ = np.linalg.qr(np.column_stack([basis, np.eye(n)]))
-        missing = q[:, rank:n].T.copy()
-    else:
-        missing = np.zeros((0, n))
+    missing = _missing(basis.T, n) if rank < n else np.zeros((0, n))
 
     reasons = []
     if sv_span.size and sv_span.min() < CLOSE_FACTOR * tol:

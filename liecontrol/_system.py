@@ -521,6 +521,17 @@ class DriftlessSystem:
             )
         return cache[key]
 
+    def _single(self, key: tuple[str, ...]) -> _BufferedCall:
+        """A copy-free caller of the compiled function of ``key`` at one point, private to the calling thread."""
+        local = self._cache.single
+        calls = getattr(local, "calls", None)
+        if calls is None:
+            calls = local.calls = {}
+        call = calls.get(key)
+        if call is None:
+            call = calls[key] = _BufferedCall(self._function(key))
+        return call
+
     def _mapped(self, key: tuple[str, ...], n: int) -> ca.Function:
         maps = self._cache.maps
         mkey = (key, n)
@@ -650,9 +661,9 @@ class DriftlessSystem:
         npts = pts.shape[0]
         k = len(key)
         if npts == 1:
-            values, validity = self._function(key)(pts[0], pmat[:, 0])
-            values = np.asarray(values).reshape(1, self.dimension, k, order="F")
-            validity = np.asarray(validity).reshape(1, -1)
+            values, validity = self._single(key)(pts[0], pmat[:, 0])
+            values = values.reshape(1, self.dimension, k, order="F")
+            validity = validity.reshape(1, -1)
         else:
             values, validity = self._mapped(key, npts)(pts.T, np.broadcast_to(pmat, (pmat.shape[0], npts)))
             # map concatenates the (n, K) blocks of the points horizontally
@@ -722,10 +733,55 @@ def _rebuild_system(payload: Mapping[str, Any]) -> DriftlessSystem:
     return system
 
 
+class _BufferedCall:
+    """Evaluate a two-input, two-output CasADi Function through its low-overhead buffer interface.
+
+    The inputs and outputs live in NumPy arrays owned by this object (CasADi
+    reads and writes them in place), which saves the conversions of a
+    ``Function.__call__``. One object serves one thread: it holds the
+    function's evaluation memory.
+    """
+
+    def __init__(self, fn: ca.Function) -> None:
+        self._fn = fn
+        self._buffer, self._eval = fn.buffer()
+        self._x = np.zeros(fn.nnz_in(0))
+        self._p = np.zeros(fn.nnz_in(1))
+        self._outs = [np.zeros(fn.nnz_out(i)) for i in range(fn.n_out())]
+        self._buffer.set_arg(0, memoryview(self._x))
+        self._buffer.set_arg(1, memoryview(self._p))
+        for i, out in enumerate(self._outs):
+            self._buffer.set_res(i, memoryview(out))
+        self._scatter = []
+        for i in range(fn.n_out()):
+            sp = fn.sparsity_out(i)
+            if sp.nnz() < sp.numel():
+                rows, cols = sp.get_triplet()
+                self._scatter.append((sp.numel(), np.asarray(rows) + np.asarray(cols, dtype=np.int64) * sp.size1()))
+            else:
+                self._scatter.append(None)
+
+    def __call__(self, x: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, ...]:
+        """Dense outputs, flattened column-major, for the inputs ``x`` (n,) and ``p`` (p,) (copies)."""
+        self._x[:] = x
+        self._p[:] = p
+        self._eval()
+        result = []
+        for out, scatter in zip(self._outs, self._scatter):
+            if scatter is None:
+                result.append(out.copy())
+            else:
+                dense = np.zeros(scatter[0])
+                dense[scatter[1]] = out
+                result.append(dense)
+        return tuple(result)
+
+
 class _Cache:
     """Symbolic brackets and compiled functions shared by copies of one system."""
 
     def __init__(self) -> None:
+        self.single = threading.local()
         self.brackets: dict[Tree, ca.SX] = {}
         self.functions: dict[tuple[str, ...], ca.Function] = {}
         self.maps: OrderedDict[tuple[tuple[str, ...], int], ca.Function] = OrderedDict()
