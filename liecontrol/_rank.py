@@ -263,17 +263,17 @@ def pivot(
         return basis, chosen, kept_min, rejected_max
     cand: list[list[Any]] = []  # [word, residual, norm]
     for w, v in zip(words, rows):
-        nv = math.sqrt(math.fsum(a * a for a in v))
+        nv = math.sqrt(sum(a * a for a in v))
         if nv > tol * scale:
             u = [a / nv for a in v]
             for q in cols:
-                c = math.fsum(a * b for a, b in zip(u, q))
+                c = sum(a * b for a, b in zip(u, q))
                 u = [a - c * b for a, b in zip(u, q)]
             cand.append([w, u, nv])
         else:
             rejected_max = max(rejected_max, nv / scale)
     while cand and len(cols) < n:
-        rn = [math.sqrt(math.fsum(a * a for a in c[1])) for c in cand]
+        rn = [math.sqrt(sum(a * a for a in c[1])) for c in cand]
         best = max(range(len(cand)), key=rn.__getitem__)  # first largest, in the order of the words
         r = rn[best]
         if r <= tol:
@@ -284,10 +284,10 @@ def pivot(
         chosen.append(w)
         kept_min = min(kept_min, nv / scale)
         for c in cand:  # project the remaining candidates off the new direction
-            cc = math.fsum(a * b for a, b in zip(c[1], q))
+            cc = sum(a * b for a, b in zip(c[1], q))
             c[1] = [a - cc * b for a, b in zip(c[1], q)]
     for c in cand:
-        rejected_max = max(rejected_max, math.sqrt(math.fsum(a * a for a in c[1])))
+        rejected_max = max(rejected_max, math.sqrt(sum(a * a for a in c[1])))
     if chosen:
         basis = np.array(cols, dtype=float).T.reshape(n, len(cols))
     return basis, chosen, kept_min, rejected_max

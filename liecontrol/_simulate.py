@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import os
 import sys
+import threading
 from collections import OrderedDict
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
@@ -17,7 +18,7 @@ from ._errors import InvalidInputError, LieControlError, ValidityError
 from ._stroke import Stroke
 from ._checks import unit_interval
 from ._compile import native
-from ._system import DriftlessSystem, _ident
+from ._system import DriftlessSystem, _BufferedCall, _ident
 
 __all__ = ["simulate", "SimulationResult", "SimulationError", "WATCH_POINTS"]
 
@@ -25,6 +26,16 @@ WATCH_POINTS = 8
 """Points per segment at which validity conditions are checked (and dense output is given)."""
 
 _CACHE_SIZE = 16
+
+
+_DEVNULL: list[int] = []
+
+
+def _devnull() -> int:
+    """A file descriptor open on the null device (opened once per process)."""
+    if not _DEVNULL:
+        _DEVNULL.append(os.open(os.devnull, os.O_WRONLY))
+    return _DEVNULL[0]
 
 
 @contextlib.contextmanager
@@ -43,8 +54,7 @@ def _quiet_native_stderr() -> Iterator[None]:
     sys.stderr.flush()
     saved = os.dup(fd)
     try:
-        with open(os.devnull, "w") as null:
-            os.dup2(null.fileno(), fd)
+        os.dup2(_devnull(), fd)
         yield
     finally:
         os.dup2(saved, fd)
@@ -126,6 +136,7 @@ class _Simulator:
         self.segment = ca.Function("segment", [X0, U, TT, P], [Xg[:, -1], Xg, V])
         self.valid = valid
         self._strokes: OrderedDict[tuple[int, int], ca.Function] = OrderedDict()
+        self._calls = threading.local()
 
     def stroke_function(self, k: int, n: int) -> ca.Function:
         """``(x0 (n,1), U (m,K), T (1,K), P (p,K))`` → states, grid, validity; mapped over ``n`` strokes."""
@@ -137,6 +148,20 @@ class _Simulator:
                 self._strokes.popitem(last=False)
         self._strokes.move_to_end(key)
         return self._strokes[key]
+
+    def stroke_call(self, k: int, n: int) -> _BufferedCall:
+        """:meth:`stroke_function` behind a copy-free caller private to the calling thread."""
+        calls = getattr(self._calls, "calls", None)
+        if calls is None:
+            calls = self._calls.calls = OrderedDict()
+        fn = self.stroke_function(k, n)
+        call = calls.get((k, n))
+        if call is None or call.function is not fn:
+            call = calls[(k, n)] = _BufferedCall(fn)
+            if len(calls) > _CACHE_SIZE:
+                calls.popitem(last=False)
+        calls.move_to_end((k, n))
+        return call
 
 
 def _simulator(system: DriftlessSystem, rtol: float, atol: float, points: int, jit: bool = False) -> _Simulator:
@@ -243,15 +268,14 @@ def simulate(
         pts = np.repeat(pts, N, axis=0)
     if pmat.shape[1] == 1:
         pmat = np.repeat(pmat, N, axis=1)
-    system._evaluate_key(system.field_names, pts, {k: pmat[i] for i, k in enumerate(system.param_names)}
-                         if N > 1 else {k: pmat[i, 0] for i, k in enumerate(system.param_names)})
+    system._values(system.field_names, pts, pmat)  # the initial states must be valid (raises ValidityError)
 
     sim = _simulator(system, rtol, atol, int(points), jit)
     K = strokes[0].n_segments
     U = np.hstack([s.controls.T for s in strokes])  # (m, N·K)
     T = np.hstack([s.durations[None, :] for s in strokes])  # (1, N·K)
     P = np.repeat(pmat, K, axis=1)  # (p, N·K)
-    fn = sim.stroke_function(K, N)
+    fn = sim.stroke_call(K, N)
     try:
         with _quiet_native_stderr():
             ends, grid, valid = fn(pts.T, U, T, P)

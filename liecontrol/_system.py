@@ -734,7 +734,7 @@ def _rebuild_system(payload: Mapping[str, Any]) -> DriftlessSystem:
 
 
 class _BufferedCall:
-    """Evaluate a two-input, two-output CasADi Function through its low-overhead buffer interface.
+    """Evaluate a CasADi Function with dense inputs through its low-overhead buffer interface.
 
     The inputs and outputs live in NumPy arrays owned by this object (CasADi
     reads and writes them in place), which saves the conversions of a
@@ -743,13 +743,14 @@ class _BufferedCall:
     """
 
     def __init__(self, fn: ca.Function) -> None:
-        self._fn = fn
+        self.function = fn
         self._buffer, self._eval = fn.buffer()
-        self._x = np.zeros(fn.nnz_in(0))
-        self._p = np.zeros(fn.nnz_in(1))
+        self._ins = [np.zeros(fn.nnz_in(i)) for i in range(fn.n_in())]
         self._outs = [np.zeros(fn.nnz_out(i)) for i in range(fn.n_out())]
-        self._buffer.set_arg(0, memoryview(self._x))
-        self._buffer.set_arg(1, memoryview(self._p))
+        for i, arg in enumerate(self._ins):
+            if fn.nnz_in(i) != fn.numel_in(i):
+                raise ValueError(f"input {i} of {fn.name()!r} is sparse; buffered calls need dense inputs")
+            self._buffer.set_arg(i, memoryview(arg))
         for i, out in enumerate(self._outs):
             self._buffer.set_res(i, memoryview(out))
         self._scatter = []
@@ -761,11 +762,19 @@ class _BufferedCall:
             else:
                 self._scatter.append(None)
 
-    def __call__(self, x: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, ...]:
-        """Dense outputs, flattened column-major, for the inputs ``x`` (n,) and ``p`` (p,) (copies)."""
-        self._x[:] = x
-        self._p[:] = p
+    def __call__(self, *args: np.ndarray) -> tuple[np.ndarray, ...]:
+        """Dense outputs, flattened column-major (copies), for inputs given as arrays (read column-major).
+
+        Raises
+        ------
+        RuntimeError
+            When the function reports a failed evaluation (as ``Function.__call__`` does).
+        """
+        for buf, arg in zip(self._ins, args):
+            buf[:] = np.ravel(arg, order="F")
         self._eval()
+        if self._buffer.ret():
+            raise RuntimeError(f"evaluation of {self.function.name()!r} failed (return code {self._buffer.ret()})")
         result = []
         for out, scatter in zip(self._outs, self._scatter):
             if scatter is None:
