@@ -5,7 +5,8 @@ Subcommands: ``systems``, ``rank``, ``brackets``, ``stroke``, ``synthesize``,
 malformed words or values, states outside a model's validity, files that cannot
 be written) prints one line to stderr and exits with status 2; an internal
 error exits with status 1 and a short message (the traceback only with
-``--debug``).
+``--debug``). Closed forms (``brackets --closed-form``) that run out of
+``--timeout`` or fail symbolically are reported the same way (status 2).
 """
 
 from __future__ import annotations
@@ -30,6 +31,10 @@ __all__ = ["main", "PAPER_GROUP"]
 
 PAPER_GROUP = "liecontrol.papers"
 """Entry-point group of paper reproductions (``liecontrol paper``)."""
+
+
+_DEFAULT_TIMEOUT_TEXT = "60"
+"""liecontrol._symbolic.DEFAULT_TIMEOUT, written out so that the help needs no SymPy (a test checks it)."""
 
 
 class _UsageError(Exception):
@@ -74,6 +79,41 @@ def _assignments(items: Sequence[str] | None, option: str) -> dict[str, int | fl
             if key in out:
                 raise _UsageError(f"{option}: {key!r} is given twice")
             out[key] = _number(value.strip(), f"{option} {key}")
+    return out
+
+
+def _split_top(text: str) -> list[str]:
+    """Split at the commas outside parentheses: ``"a=1,ell=log(2*y/r)"`` → ``["a=1", "ell=log(2*y/r)"]``."""
+    parts, depth, start = [], 0, 0
+    for i, ch in enumerate(text):
+        if ch in "([{":
+            depth += 1
+        elif ch in ")]}":
+            depth = max(depth - 1, 0)
+        elif ch == "," and depth == 0:
+            parts.append(text[start:i])
+            start = i + 1
+    parts.append(text[start:])
+    return [p.strip() for p in parts if p.strip()]
+
+
+def _symbolic_assignments(items: Sequence[str] | None, option: str) -> dict[str, int | float | str]:
+    """Like :func:`_assignments`, but a value that is not a number stays an expression (a string)."""
+    out: dict[str, int | float | str] = {}
+    for item in items or []:
+        for part in _split_top(item):
+            key, sep, value = part.partition("=")
+            key, value = key.strip(), value.strip()
+            if not sep or not key or not value:
+                raise _UsageError(f"{option}: expected NAME=VALUE, got {part!r}")
+            if key in out:
+                raise _UsageError(f"{option}: {key!r} is given twice")
+            try:
+                float(value)
+            except ValueError:
+                out[key] = value
+            else:
+                out[key] = _number(value, f"{option} {key}")
     return out
 
 
@@ -136,6 +176,20 @@ def _common(p: argparse.ArgumentParser, *, formats: Sequence[str] = ("text", "ma
     _flags(p)
 
 
+def _closed_form_options(p: argparse.ArgumentParser, *, expressions: bool) -> None:
+    if expressions:
+        keep = ("with --closed-form: state variables and parameters kept symbolic, new symbols of --param/--at "
+                "expressions (kept anyway), and named sub-expressions NAME=EXPR (repeatable)")
+    else:
+        keep = ("with --closed-form: state variables and parameters kept symbolic (the others take the point's "
+                "values), and named sub-expressions NAME=EXPR (repeatable)")
+    p.add_argument("--keep", action="append", metavar="y,ell=log(2*y/r)" if not expressions else "y,lam,ell=log(2*y/r)",
+                   help=keep)
+    p.add_argument("--timeout", type=float, metavar="SECONDS",
+                   help=f"with --closed-form: time budget (default {_DEFAULT_TIMEOUT_TEXT} s, the library's "
+                        "DEFAULT_TIMEOUT; 0: no limit)")
+
+
 def _flags(p: argparse.ArgumentParser) -> None:
     """``--quiet`` and ``--debug`` also after the subcommand."""
     p.add_argument("--quiet", action="store_true", default=argparse.SUPPRESS, help="no progress bars")
@@ -157,11 +211,34 @@ def _build_parser() -> argparse.ArgumentParser:
     rank.add_argument("--max-depth", type=int, default=6, help="largest length tried without --depth (default 6)")
     rank.add_argument("--tol", type=float, help="relative rank tolerance (default 1e-8)")
     rank.add_argument("--figures", metavar="DIR", help="also save the report's figures as PNG files in DIR")
+    rank.add_argument("--exact", action="store_true",
+                      help="decide the rank exactly (rational arithmetic) or prove it by interval arithmetic; the "
+                           "report says which (decision: exact, certified, uncertified)")
+    rank.add_argument("--closed-form", action="store_true",
+                      help="add the spanning brackets in closed form at the point (SymPy; can take seconds; a "
+                           "timeout is reported in that section)")
+    _closed_form_options(rank, expressions=False)
 
-    br = sub.add_parser("brackets", help="values of bracket words at a point")
-    _common(br)
+    br = sub.add_parser(
+        "brackets",
+        help="values of bracket words at a point, or their closed forms",
+        description="Values of bracket words at a point; with --closed-form, exact closed forms (liecontrol."
+                    "closed_form) in the kept symbols. With --closed-form, --at and --param also take expressions "
+                    "in new symbols, which are kept (--param L_0=lam*L keeps lam and L), numbers are read as their "
+                    "shortest decimal (0.01 -> 1/100), and a state variable neither given in --at, nor kept, nor "
+                    "mentioned in an expression takes the value of the system's default point (the Python API "
+                    "asks for every state variable the brackets depend on). Example, the paper's parametrisation "
+                    "of the Purcell swimmer: liecontrol brackets purcell-wall-linearized --closed-form --param "
+                    "L_m=L,L_0=lam*L,L_p=L --keep lam,y --format latex",
+    )
+    _common(br, formats=("text", "markdown", "json", "latex"))
     br.add_argument("--word", action="append", metavar="WORD", help="a bracket word (repeatable); default: Hall basis")
     br.add_argument("--depth", type=int, default=3, help="Hall basis up to this length (default 3)")
+    br.add_argument("--closed-form", action="store_true",
+                    help="exact closed forms instead of numbers (--format latex also possible)")
+    _closed_form_options(br, expressions=True)
+    br.add_argument("--det", action="store_true",
+                    help="with --closed-form: also the determinant of the words (as many words as states)")
 
     st = sub.add_parser("stroke", help="build, simulate and predict a stroke")
     _common(st, formats=("text", "markdown", "html", "json"))
@@ -220,16 +297,21 @@ def _cmd_systems(args: argparse.Namespace) -> None:
 
 
 def _cmd_rank(args: argparse.Namespace) -> None:
+    _closed_form_flags(args, det=False)
     system, point = _system_and_point(args)
-    report = rank_test(system, point, depth=args.depth, max_depth=args.max_depth, tol=args.tol)
+    closed = None
+    if args.closed_form:
+        keep, named = _keep_items(args.keep, system, args.system, None, {})
+        closed = {"keep": [*keep, named] if named else keep, "timeout": _timeout(args)}
+    report = rank_test(system, point, depth=args.depth, max_depth=args.max_depth, tol=args.tol, exact=args.exact)
     try:
         from .report import rank_report
     except ImportError:  # the plain formats need no report package
-        if args.format == "html":
+        if args.format == "html" or closed is not None:
             raise
         text = {"text": str, "markdown": lambda r: r.to_markdown(), "json": lambda r: r.to_json()}[args.format](report)
     else:
-        text = rank_report(system, report, fmt=args.format)
+        text = rank_report(system, report, fmt=args.format, closed_forms=closed)
     if args.figures:
         from .report import rank_figures
 
@@ -243,7 +325,180 @@ def _cmd_rank(args: argparse.Namespace) -> None:
     _emit(text, args.output)
 
 
+def _closed_form_flags(args: argparse.Namespace, det: bool) -> None:
+    """Options that need --closed-form."""
+    if args.closed_form:
+        return
+    used = [opt for opt, on in (("--keep", args.keep), ("--timeout", args.timeout is not None),
+                                ("--det", det and args.det), ("--format latex", args.format == "latex")) if on]
+    if used:
+        raise _UsageError(f"{used[0]} needs --closed-form")
+
+
+def _timeout(args: argparse.Namespace) -> float | None:
+    """The time budget: None (no limit) for 0, the library's default when not given."""
+    if args.timeout is None:
+        return float(_DEFAULT_TIMEOUT_TEXT)
+    if not np.isfinite(args.timeout) or args.timeout < 0:
+        raise _UsageError(f"--timeout must be a number of seconds >= 0 (0: no limit), got {args.timeout:g}")
+    return None if args.timeout == 0 else float(args.timeout)
+
+
+def _builder_option_hint(system_name: str, name: str, numeric: dict[str, Any]) -> str:
+    """What a builder option ``name`` does to the parameters (for an error message), or ''."""
+    from ._registry import _plugin
+
+    try:
+        if name not in _plugin(system_name).options():
+            return ""
+        base = load_system(system_name, **numeric)
+        value = numeric.get(name)
+        probe = 2.0 * value if isinstance(value, (int, float)) and value else 2.0
+        other = load_system(system_name, **{**numeric, name: probe})
+    except Exception:  # noqa: BLE001 - only a hint
+        return ""
+    changed = [k for k in base.param_names if base.param_defaults[k] != other.param_defaults.get(k)]
+    if not changed:
+        return f" ({name!r} is an option of the system's builder, a number: --param {name}=VALUE)"
+    return (
+        f" ({name!r} is an option of the system's builder, a number: --param {name}=VALUE sets the default of "
+        f"{', '.join(changed)}; to keep it symbolic, write {'that parameter' if len(changed) == 1 else 'those parameters'} "
+        f"in it, e.g. --param {changed[0]}={name})"
+    )
+
+
+def _keep_items(
+    items: Sequence[str] | None,
+    system: Any,
+    registry_name: str,
+    new_symbols: set[str] | None,
+    numeric: dict[str, Any],
+) -> tuple[list[str], dict[str, str]]:
+    """``--keep`` as (kept names, named sub-expressions); names of new symbols are dropped (they are kept anyway).
+
+    ``new_symbols`` is None where --param/--at take numbers only (``rank``); ``registry_name`` and ``numeric``
+    (the numeric ``--param`` values) serve the hint of an error message.
+    """
+    expressions = new_symbols is not None
+    new_symbols = new_symbols or set()
+    known = (*system.state_names, *system.param_names)
+    names: list[str] = []
+    named: dict[str, str] = {}
+    seen: set[str] = set()
+    for item in items or []:
+        for part in _split_top(item):
+            name, sep, expr = part.partition("=")
+            name, expr = name.strip(), expr.strip()
+            if not name.isidentifier() or (sep and not expr):
+                raise _UsageError(f"--keep: expected NAME or NAME=EXPR, got {part!r}")
+            if name in seen:
+                raise _UsageError(f"--keep: {name!r} is given twice")
+            seen.add(name)
+            if sep:
+                if name in known or name in new_symbols:
+                    raise _UsageError(
+                        f"--keep {part}: the name {name!r} of a sub-expression must be new, but it is already a "
+                        f"{'state variable or parameter' if name in known else 'symbol of a --param/--at expression'}"
+                    )
+                named[name] = expr
+            elif name in known:
+                names.append(name)
+            elif name not in new_symbols:
+                # a builder option cannot be kept where values are numbers (rank)
+                hint = _builder_option_hint(registry_name, name, numeric) if expressions else ""
+                news = f"; new symbols of --param/--at expressions: {', '.join(sorted(new_symbols))}" if new_symbols else ""
+                nor = ", nor a new symbol of a --param or --at expression" if expressions else ""
+                raise _UsageError(
+                    f"--keep: {name!r} is neither a state variable nor a parameter of {system.name!r}{nor}{hint}; "
+                    f"the state variables are {', '.join(system.state_names)}, the parameters "
+                    f"{', '.join(system.param_names) or '(none)'}{news}"
+                )
+    return names, named
+
+
+def _closed_form_brackets(args: argparse.Namespace) -> None:
+    from ._symbolic import SimplificationTimeout, SymbolicError
+    from .report._closed_forms import CLOSED_FORMS_SCHEMA, compute_section, mentioned_names
+
+    given = _symbolic_assignments(args.param, "--param")
+    numeric = {k: v for k, v in given.items() if not isinstance(v, str)}
+    exprs = {k: v for k, v in given.items() if isinstance(v, str)}
+    system = load_system(args.system, **numeric)
+    state_names, param_names = tuple(system.state_names), tuple(system.param_names)
+    for k in exprs:
+        if k not in param_names:
+            from ._registry import _plugin
+
+            if k in _plugin(args.system).options():
+                raise _UsageError(f"--param {k}: {k!r} is an option of the system's builder and takes a number, "
+                                  f"got {exprs[k]!r}")
+            raise _UsageError(
+                f"--param {k}: unknown parameter {k!r} of {system.name!r}; the parameters are "
+                f"{', '.join(param_names) or '(none)'}"
+            )
+    at = _symbolic_assignments(args.at, "--at")
+    for k in at:
+        if k not in state_names:
+            raise _UsageError(
+                f"--at names unknown state variable {k!r}; the state variables are: {', '.join(state_names)}"
+            )
+    known = (*state_names, *param_names)
+    try:
+        in_values = mentioned_names([*exprs.values(), *at.values()], known)
+    except InvalidInputError as exc:
+        raise _UsageError(f"--param/--at: {exc}") from None
+    new_symbols = in_values - set(known)
+    keep, named = _keep_items(args.keep, system, args.system, new_symbols, numeric)
+    for nm in keep:
+        if nm in at or nm in given:
+            raise _UsageError(
+                f"--keep {nm}: {nm!r} is also given a value with {'--at' if nm in at else '--param'}; keep it "
+                "symbolic or give it a value, not both"
+            )
+    try:
+        in_named = mentioned_names(named.values(), known)
+    except InvalidInputError as exc:
+        raise _UsageError(f"--keep: {exc}") from None
+    mentioned = in_values | in_named
+    defaults = [nm for nm in state_names if nm not in at and nm not in keep and nm not in mentioned]
+    at.update({nm: float(system.default_point[state_names.index(nm)]) for nm in defaults})
+    words = list(args.word or hall_basis(list(system.field_names), args.depth))
+    if args.det and len(words) != len(state_names):
+        raise _UsageError(
+            f"--det needs as many words as state variables ({len(state_names)}), got {len(words)}; choose them with "
+            "--word or --depth"
+        )
+    timeout = _timeout(args)
+    keep_arg: list[Any] = [*keep, named] if named else list(keep)
+    keep_text = [*(p for item in args.keep or [] for p in _split_top(item))]
+    try:
+        section = compute_section(system, words, at=at, params=exprs, keep=keep_arg, keep_text=keep_text,
+                                  det=args.det, timeout=timeout, defaults=defaults, tolerate=False)
+    except SimplificationTimeout:
+        raise _UsageError(
+            f"--closed-form: the closed forms of {len(words)} word(s) were not done within {timeout:g} s; raise "
+            "--timeout (0: no limit), or ask for fewer words (--word) or fewer kept symbols"
+        ) from None
+    except SymbolicError as exc:
+        raise _UsageError(f"--closed-form: {exc}") from None
+    if args.format == "json":
+        from .report._schema import dumps
+
+        _emit(dumps({"schema": CLOSED_FORMS_SCHEMA, "system": system.name, **section.to_dict()}), args.output)
+    elif args.format == "latex":
+        _emit(section.latex_document(), args.output)
+    elif args.format == "markdown":
+        _emit("\n".join(section.markdown_lines(level=2, title=f"Closed forms of brackets of {system.name}")),
+              args.output)
+    else:
+        _emit("\n".join([f"closed forms of brackets of {system.name!r}", *section.text_lines()]), args.output)
+
+
 def _cmd_brackets(args: argparse.Namespace) -> None:
+    _closed_form_flags(args, det=True)
+    if args.closed_form:
+        _closed_form_brackets(args)
+        return
     system, point = _system_and_point(args)
     words = args.word or hall_basis(list(system.field_names), args.depth)
     values = np.atleast_2d(system.evaluate(list(words), point))

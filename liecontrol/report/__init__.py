@@ -7,8 +7,11 @@ Chen–Fliess prediction of each order. Text, Markdown and JSON need only
 numpy; HTML draws its figures with matplotlib (``pip install
 'liecontrol[plots]'``) and embeds them as PNG data URIs. The JSON schemas are
 documented in :mod:`liecontrol.report._schema` and ``docs/report-schema.md``.
+``rank_report(..., closed_forms=...)`` adds the spanning brackets in closed
+form (LaTeX; in HTML drawn by matplotlib's mathtext).
 """
 
+from ._closed_forms import CLOSED_FORMS_SCHEMA
 from ._figures import MissingDependencyError
 from ._formats import FORMATS
 from ._rank_report import rank_figures, rank_report
@@ -25,6 +28,7 @@ __all__ = [
     "MissingDependencyError",
     "FORMATS",
     "REPORT_SCHEMA",
+    "CLOSED_FORMS_SCHEMA",
     "STROKE_REPORT_SCHEMA",
     "SPREAD_RATIO",
 ]

@@ -11,7 +11,9 @@ from __future__ import annotations
 import html
 from collections.abc import Sequence
 
-__all__ = ["esc", "page", "section", "table", "figure", "paragraph", "warning_box", "verdict_box", "definitions"]
+__all__ = [
+    "esc", "page", "section", "table", "figure", "paragraph", "warning_box", "verdict_box", "definitions", "formula_table",
+]
 
 _STYLE = """
 body { font-family: system-ui, -apple-system, "Segoe UI", Roboto, sans-serif; color: #1b1f24;
@@ -38,6 +40,11 @@ figure { margin: 1em 0; }
 figure img { max-width: 100%; height: auto; border: 1px solid #d0d7de; }
 figcaption { color: #57606a; font-size: 0.9em; }
 footer { color: #8c959f; font-size: 0.8em; margin-top: 3em; }
+div.formula { margin: 0.8em 0 1.2em; }
+p.formula-head { margin: 0.2em 0; font-weight: 600; }
+table.math td { vertical-align: middle; }
+img.math { vertical-align: middle; max-width: none; }
+details pre { white-space: pre-wrap; word-break: break-all; background: #f6f8fa; padding: 0.5em; font-size: 0.85em; }
 """
 
 
@@ -149,6 +156,48 @@ def figure(data_uri: str, caption: str, alt: str) -> str:
     return (
         f'<figure><img src="{data_uri}" alt="{esc(alt)}">'
         f"<figcaption>{esc(caption)}</figcaption></figure>"
+    )
+
+
+def formula_table(head: str, rows: Sequence[tuple[str, str | None, str]], source: str | None) -> str:
+    """Formulas drawn as images, one row each, with their LaTeX source in a ``<details>`` element.
+
+    Parameters
+    ----------
+    head : str
+        Plain text above the table (a word, "definitions", …), in a monospace font.
+    rows : sequence of (label, data_uri or None, latex)
+        A row per formula: an escaped label, the image (a
+        ``data:image/png;base64,…`` URI; its LaTeX is the ``alt`` text) or,
+        when the URI is None, the LaTeX source in ``<code>``.
+    source : str or None
+        The LaTeX source shown under "LaTeX source"; None: the rows' sources,
+        one per line.
+
+    Returns
+    -------
+    str
+    """
+    cells = []
+    for label, uri, latex in rows:
+        if uri is not None:
+            if not uri.startswith("data:image/png;base64,"):
+                raise ValueError("formulas must be embedded as data:image/png;base64 URIs")
+            content = f'<img class="math" src="{uri}" alt="{esc(latex)}">'
+        else:
+            content = f"<code>{esc(latex)}</code>"
+        cells.append(f"<tr><th>{esc(label)}</th><td>{content}</td></tr>")
+    text = source if source is not None else "\n".join(f"{label}: {latex}" for label, _, latex in rows)
+    return "\n".join(
+        [
+            '<div class="formula">',
+            f'<p class="formula-head"><code>{esc(head)}</code></p>',
+            '<div class="scroll"><table class="math"><tbody>',
+            *cells,
+            "</tbody></table></div>",
+            f"<details><summary>LaTeX source</summary><pre><code>{esc(text)}</code></pre></details>",
+            "</div>",
+        ]
     )
 
 

@@ -13,6 +13,7 @@ from .._rank import CLOSE_FACTOR, RankReport
 from .._system import DriftlessSystem
 from .._words import parse_word, word_depth
 from . import _html as H
+from ._closed_forms import SECTION_TITLE, ClosedFormSection, report_section
 from ._formats import assignments, check_format, md_escape, num
 from ._schema import dumps, generator, report_block
 from ._singular import ReportWarning, check_neighbours, near_singular_warnings
@@ -21,6 +22,19 @@ from ._system_info import SystemInfo
 __all__ = ["rank_report", "rank_figures"]
 
 _WARN_TITLE = "Near-singular point"
+
+DECISION_KINDS = {
+    "numeric": "numeric (floating point, relative tolerance tol)",
+    "exact": "exact (rational arithmetic)",
+    "certified": "certified (interval arithmetic)",
+    "uncertified": "uncertified (exact=True was asked; neither an exact nor an interval proof applied: numeric rank)",
+}
+"""How each :attr:`~liecontrol.RankReport.decision` is described in the reports."""
+
+
+def decision_kind(report: RankReport) -> str:
+    """The decision of ``report`` in words (:data:`DECISION_KINDS`)."""
+    return DECISION_KINDS.get(report.decision, report.decision)
 
 
 def _check(system: Any, report: Any) -> None:
@@ -41,6 +55,7 @@ def rank_report(
     *,
     fmt: str = "text",
     neighbours: Sequence[RankReport] | None = None,
+    closed_forms: Any = None,
 ) -> str:
     """A report of a Chow–Rashevskii rank test, with the system it was run on.
 
@@ -61,6 +76,22 @@ def rank_report(
     neighbours : sequence of RankReport, optional
         Rank tests at nearby points (e.g. from a sweep). A different rank or
         growth vector among them raises the near-singular warning.
+    closed_forms : None, bool, mapping or ClosedForm, default None
+        Add a section "Spanning brackets in closed form": the spanning words
+        by :func:`liecontrol.closed_form` at the report's point and
+        parameters (off by default: it can take seconds). ``True``: nothing
+        kept (exact numbers, logarithms, …); a mapping
+        ``{"keep": [...], "params": {...}, "timeout": s, "det": bool}``:
+        state variables and parameters kept symbolic (named sub-expressions
+        such as ``{"ell": "log(2*y/r)"}`` too), parameter values or
+        expressions in new symbols (``{"L_0": "lam*L"}``), the time budget
+        (default the library's ``DEFAULT_TIMEOUT``) and the determinant of a
+        square spanning set; a :class:`~liecontrol.ClosedForm` of exactly the
+        spanning words is used as it is. Text: SymPy ``str``; Markdown:
+        ``$$`` LaTeX blocks; HTML: every component drawn by matplotlib's
+        mathtext as an inline PNG, with its LaTeX source; JSON: the
+        ``report.closed_forms`` block (``docs/report-schema.md``). A timeout
+        is reported in the section instead of failing the report.
 
     Returns
     -------
@@ -73,7 +104,8 @@ def rank_report(
     Raises
     ------
     InvalidInputError
-        Bad arguments, or a report of another system.
+        Bad arguments, a report of another system, or bad ``closed_forms``
+        (unknown keys or names).
     MissingDependencyError
         ``fmt="html"`` without matplotlib (install ``liecontrol[plots]``).
     """
@@ -82,13 +114,18 @@ def rank_report(
     nbs = check_neighbours(report, neighbours)
     warnings = near_singular_warnings(report, nbs)
     info = SystemInfo.of(system, report.params)
+    if fmt == "html":
+        from ._figures import require_matplotlib
+
+        require_matplotlib()  # before a possibly slow closed form
+    section = report_section(system, report, closed_forms)
     if fmt == "json":
-        return _json(report, info, warnings, nbs)
+        return _json(report, info, warnings, nbs, section)
     if fmt == "text":
-        return _text(report, info, warnings, nbs)
+        return _text(report, info, warnings, nbs, section)
     if fmt == "markdown":
-        return _markdown(report, info, warnings, nbs)
-    return _html(system, report, info, warnings, nbs)
+        return _markdown(report, info, warnings, nbs, section)
+    return _html(system, report, info, warnings, nbs, section)
 
 
 # ---------------------------------------------------------------------- shared
@@ -105,7 +142,8 @@ def _point_text(report: RankReport) -> str:
 
 
 # ---------------------------------------------------------------------- json
-def _json(report: RankReport, info: SystemInfo, warnings: list[ReportWarning], nbs: list[RankReport]) -> str:
+def _json(report: RankReport, info: SystemInfo, warnings: list[ReportWarning], nbs: list[RankReport],
+          section: ClosedFormSection | None) -> str:
     data = report.to_dict()
     data["report"] = report_block(
         "rank",
@@ -122,12 +160,14 @@ def _json(report: RankReport, info: SystemInfo, warnings: list[ReportWarning], n
             }
             for nb in nbs
         ],
+        closed_forms=None if section is None else section.to_dict(),
     )
     return dumps(data)
 
 
 # ---------------------------------------------------------------------- text
-def _text(report: RankReport, info: SystemInfo, warnings: list[ReportWarning], nbs: list[RankReport]) -> str:
+def _text(report: RankReport, info: SystemInfo, warnings: list[ReportWarning], nbs: list[RankReport],
+          section: ClosedFormSection | None) -> str:
     lines = [f"RANK REPORT — {info.name}", *info.text_lines(params=False), ""]
     lines.extend(f"WARNING ({_WARN_TITLE.lower()}): {w.message}" for w in warnings)
     if warnings:
@@ -135,11 +175,14 @@ def _text(report: RankReport, info: SystemInfo, warnings: list[ReportWarning], n
     lines.append(str(report))
     if nbs:
         lines.extend(["", "neighbours: " + _neighbour_summary(report, nbs)])
+    if section is not None:
+        lines.extend(["", SECTION_TITLE.upper(), *section.text_lines()])
     return "\n".join(lines) + "\n"
 
 
 # ---------------------------------------------------------------------- markdown
-def _markdown(report: RankReport, info: SystemInfo, warnings: list[ReportWarning], nbs: list[RankReport]) -> str:
+def _markdown(report: RankReport, info: SystemInfo, warnings: list[ReportWarning], nbs: list[RankReport],
+              section: ClosedFormSection | None) -> str:
     lines = [f"## Rank report: {md_escape(info.name)}", "", *info.markdown_lines(params=False), ""]
     for w in warnings:
         lines.extend([f"> **Warning ({_WARN_TITLE.lower()}):** {md_escape(w.message)}", ""])
@@ -149,12 +192,19 @@ def _markdown(report: RankReport, info: SystemInfo, warnings: list[ReportWarning
     lines.extend(body)
     if nbs:
         lines.extend(["", f"- Neighbours: {md_escape(_neighbour_summary(report, nbs))}"])
+    if section is not None:
+        lines.extend(["", *section.markdown_lines(level=3)])
     return "\n".join(lines).rstrip("\n") + "\n"
 
 
 # ---------------------------------------------------------------------- html
 def _html(
-    system: DriftlessSystem, report: RankReport, info: SystemInfo, warnings: list[ReportWarning], nbs: list[RankReport]
+    system: DriftlessSystem,
+    report: RankReport,
+    info: SystemInfo,
+    warnings: list[ReportWarning],
+    nbs: list[RankReport],
+    section: ClosedFormSection | None,
 ) -> str:
     from ._figures import plotting
     from ._rank_figures import plane_figure, singular_values_figure
@@ -192,6 +242,7 @@ def _html(
             ("tolerance", f"tol = {report.tol:.1e} (relative); a decision is close within "
                           f"[tol/{CLOSE_FACTOR:g}, {CLOSE_FACTOR:g}·tol] = [{report.tol / CLOSE_FACTOR:.0e}, {report.tol * CLOSE_FACTOR:.0e}]"),
             ("close decision", f"yes — {report.close_reason}" if report.close else "no"),
+            ("decision", decision_kind(report) + (f" — {report.certificate}" if report.certificate else "")),
         ]
     )
     sv_table = H.table(
@@ -241,6 +292,9 @@ def _html(
                 ),
             )
         )
+    if section is not None:
+        with plotting():
+            body.append(section.html())
     figs = [
         H.figure(
             sv_uri,

@@ -69,6 +69,26 @@ The report block (both)::
     neighbours    [object] rank reports only: {point: object, rank: int,
                            growth_vector: [int], step: int|null, close: bool}
                            for each nearby rank test given
+    closed_forms  object|null rank reports only: null unless asked for
+                           (rank_report(..., closed_forms=...)); otherwise the
+                           spanning brackets in closed form, below
+
+The closed-forms block (also the JSON of ``liecontrol brackets --closed-form
+--format json``, with ``schema = "liecontrol.closed-forms/1"`` and ``system``)::
+
+    status         str      "ok", "timeout", "unsupported" or "empty"
+    message        str      why there is no closed form (empty when ok)
+    keep           [str]    what was kept, as asked ("y", "ell=log(2*y/r)")
+    defaults       [str]    command line: state variables set to the default point
+    words          [object] {word: str, value: [str] (n, SymPy str),
+                             latex: str (the column), latex_components: [str] (n)}
+    symbols        [str]    symbols of the result
+    definitions    object   named sub-expression -> {value: str, latex: str}
+    substitutions  object   state variable or parameter -> value used (SymPy str)
+    det            object|null {value: str, latex: str}
+    seconds        float|null
+    exact          bool|null
+    verified       float|null largest relative deviation from CasADi
 
 Non-finite numbers are written as ``null``; the text is strict JSON (UTF-8,
 not ASCII-escaped). Keys are stable within a schema version; new keys may be

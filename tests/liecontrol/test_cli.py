@@ -178,3 +178,146 @@ def test_rank_figures_option(capsys, tmp_path):
         assert (tmp_path / "fig" / f"{name}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     code, _, _ = run(capsys, "rank", "heisenberg", "--figures", str(tmp_path / "h"))
     assert code == 0 and not (tmp_path / "h" / "plane.png").exists()
+
+
+# ---------------------------------------------------------------------- closed forms and exact decisions
+def test_brackets_closed_form_json_heisenberg(capsys):
+    """Hand computation, [f,g] = Dg·f − Df·g with f = (1, 0, −y), g = (0, 1, x): (0, 0, 2); det(f, g, [f,g]) = 2."""
+    code, out, err = run(capsys, "brackets", "heisenberg", "--closed-form", "--keep", "x,y", "--det",
+                         "--word", "f", "--word", "g", "--word", "[f,g]", "--format", "json")
+    assert code == 0, err
+    d = json.loads(out)
+    assert d["schema"] == "liecontrol.closed-forms/1" and d["system"] == "heisenberg"
+    assert [w["value"] for w in d["words"]] == [["1", "0", "-y"], ["0", "1", "x"], ["0", "0", "2"]]
+    assert d["det"] == {"value": "2", "latex": "2"} and d["symbols"] == ["x", "y"]
+    assert d["substitutions"] == {"z": "0"} and d["defaults"] == ["z"] and d["keep"] == ["x", "y"]
+    assert d["exact"] is True and d["verified"] < 1e-12 and d["seconds"] >= 0
+
+
+def test_brackets_closed_form_latex_markdown_text_unicycle(capsys):
+    """Hand computation: [drive,turn] = −D(drive)·turn = (sin θ, −cos θ, 0)."""
+    base = ["brackets", "unicycle", "--closed-form", "--keep", "theta", "--word", "[drive,turn]"]
+    code, out, err = run(capsys, *base, "--format", "latex")
+    assert code == 0, err
+    assert out.startswith("% closed forms of brackets of 'unicycle'")
+    assert "% (not given, not kept: x, y at the default point's value)" in out
+    assert ("\\begin{equation*}\n\\left[\\mathrm{drive}, \\mathrm{turn}\\right] = \\left[\\begin{matrix}"
+            "\\sin{\\left(\\theta \\right)}\\\\- \\cos{\\left(\\theta \\right)}\\\\0\\end{matrix}\\right]\n"
+            "\\end{equation*}") in out
+    assert "% exact; agrees with the CasADi evaluation" in out and " s\n" in out
+    code, out, _ = run(capsys, *base, "--format", "markdown")
+    assert code == 0 and out.startswith("## Closed forms of brackets of unicycle") and "### `[drive,turn]`" in out
+    assert "$$\n\\left[\\mathrm{drive}, \\mathrm{turn}\\right] = " in out
+    code, out, _ = run(capsys, *base)
+    assert code == 0 and "    x      sin(theta)" in out and "    y      -cos(theta)" in out
+    # an --at expression in a new symbol: kept
+    code, out, _ = run(capsys, "brackets", "unicycle", "--closed-form", "--at", "theta=2*phi", "--word",
+                       "[drive,turn]", "--format", "json")
+    assert code == 0 and json.loads(out)["words"][0]["value"] == ["sin(2*phi)", "-cos(2*phi)", "0"]
+
+
+def test_brackets_closed_form_hall_basis_and_named_subexpression(capsys):
+    """Martinet at the default point except y kept; the Hall basis to depth 3 (by hand [g,[f,g]] = (0, 0, −1))."""
+    code, out, err = run(capsys, "brackets", "martinet", "--closed-form", "--keep", "y", "--format", "json")
+    assert code == 0, err
+    d = json.loads(out)
+    values = {w["word"]: w["value"] for w in d["words"]}
+    assert values["[f,g]"] == ["0", "0", "-y"] and values["[g,[f,g]]"] == ["0", "0", "-1"]
+    assert values["[f,[f,g]]"] == ["0", "0", "0"] and d["defaults"] == ["x", "z"]
+    # named sub-expressions: every occurrence becomes the new symbol; the state variable they mention is kept
+    code, out, err = run(capsys, "brackets", "unicycle", "--closed-form", "--keep", "c=cos(theta),s=sin(theta)",
+                         "--word", "[drive,turn]", "--format", "json")
+    assert code == 0, err
+    d = json.loads(out)
+    assert d["words"][0]["value"] == ["s", "-c", "0"] and d["keep"] == ["c=cos(theta)", "s=sin(theta)"]
+    assert d["definitions"] == {"c": {"value": "cos(theta)", "latex": "\\cos{\\left(\\theta \\right)}"},
+                                "s": {"value": "sin(theta)", "latex": "\\sin{\\left(\\theta \\right)}"}}
+    assert d["defaults"] == ["x", "y"]
+
+
+def test_commas_inside_parentheses_do_not_split():
+    from liecontrol.cli import _split_top
+
+    assert _split_top("lam, y,a=atan2(y, x),b=max(1,2)") == ["lam", "y", "a=atan2(y, x)", "b=max(1,2)"]
+
+
+def test_purcell_closed_form_example(capsys):
+    """The issue's example: lam is not a parameter of the swimmer; it becomes one through --param L_0=lam*L."""
+    code, out, err = run(capsys, "brackets", "purcell-wall-linearized", "--closed-form", "--keep", "lam,y",
+                         "--format", "latex")
+    assert code == 2 and out == "" and len(err.strip().splitlines()) == 1
+    assert "'lam' is neither a state variable nor a parameter" in err
+    assert "sets the default of L_0" in err and "--param L_0=lam" in err and "L_m, L_0, L_p, r, mu" in err
+    code, out, err = run(capsys, "brackets", "purcell-wall-linearized", "--closed-form", "--param",
+                         "L_m=L,L_0=lam*L,L_p=L", "--keep", "lam,y", "--word", "[h_m,h_p]", "--format", "latex")
+    assert code == 0, err
+    # h3 of the paper at theta = alpha = 0 (the default point's values)
+    assert "\\left[h_{m}, h_{p}\\right] = \\left[\\begin{matrix}\\frac{L \\lambda \\left(2 \\lambda + 3\\right)}" \
+           "{\\left(\\lambda + 2\\right)^{4}}\\\\0\\\\0\\\\0\\\\0\\end{matrix}\\right]" in out
+    assert "% parameters: L_m = L, L_0 = L*lam, L_p = L, r = 1/100, mu = 1" in out
+
+
+@pytest.mark.parametrize(
+    "argv, match",
+    [
+        (["brackets", "heisenberg", "--keep", "x"], "--keep needs --closed-form"),
+        (["brackets", "heisenberg", "--format", "latex"], "--format latex needs --closed-form"),
+        (["brackets", "heisenberg", "--det"], "--det needs --closed-form"),
+        (["brackets", "heisenberg", "--timeout", "3"], "--timeout needs --closed-form"),
+        (["rank", "heisenberg", "--keep", "x"], "--keep needs --closed-form"),
+        (["brackets", "heisenberg", "--closed-form", "--keep", "q"],
+         "'q' is neither a state variable nor a parameter of 'heisenberg'.*state variables are x, y, z"),
+        (["brackets", "heisenberg", "--closed-form", "--keep", "x,x"], "given twice"),
+        (["brackets", "heisenberg", "--closed-form", "--keep", "x", "--at", "x=1"], "also given a value with --at"),
+        (["brackets", "heisenberg", "--closed-form", "--keep", "s=sin(y"], "cannot parse"),
+        (["brackets", "heisenberg", "--closed-form", "--keep", "z=sin(y)"], "must be new"),
+        (["brackets", "heisenberg", "--closed-form", "--det", "--word", "f"], "--det needs as many words"),
+        (["brackets", "heisenberg", "--closed-form", "--at", "q=1"], "unknown state variable 'q'"),
+        (["brackets", "heisenberg", "--closed-form", "--word", "[f,q]"], "unknown field"),
+        (["brackets", "heisenberg", "--closed-form", "--timeout", "-1"], "--timeout must be"),
+        (["brackets", "chained", "--closed-form", "--param", "n=k"], "option of the system's builder"),
+        (["brackets", "purcell-wall-linearized", "--closed-form", "--param", "L=q"], "option of the system's builder"),
+        (["brackets", "heisenberg", "--closed-form", "--param", "k=q"], "unknown parameter 'k'"),
+        (["rank", "heisenberg", "--closed-form", "--keep", "q"], "'q' is neither a state variable nor a parameter"),
+        (["brackets", "purcell-wall-linearized", "--closed-form", "--keep", "y", "--timeout", "0.01"],
+         "not done within 0.01 s; raise --timeout"),
+    ],
+)
+def test_closed_form_bad_input_exits_2(capsys, argv, match):
+    code, out, err = run(capsys, *argv)
+    assert code == 2, err
+    assert out == "" and len(err.strip().splitlines()) == 1 and err.startswith("liecontrol: error:")
+    assert __import__("re").search(match, err), err
+
+
+def test_rank_exact_decisions(capsys):
+    code, out, err = run(capsys, "rank", "martinet", "--at", "y=0", "--exact")
+    assert code == 0, err
+    assert "growth vector: (2, 2, 3)" in out and "decision: exact" in out and "rational arithmetic" in out
+    code, out, _ = run(capsys, "rank", "martinet", "--at", "y=0", "--exact", "--format", "json")
+    d = json.loads(out)
+    assert d["decision"] == "exact" and d["growth_vector"] == [2, 2, 3]
+    code, out, _ = run(capsys, "rank", "unicycle", "--at", "theta=0.5", "--exact", "--format", "markdown")
+    assert code == 0 and "decision: certified" in out and "interval arithmetic" in out
+    code, out, _ = run(capsys, "rank", "unicycle", "--at", "theta=0.5", "--exact", "--format", "html")
+    assert code == 0 and "<dt>decision</dt><dd>certified (interval arithmetic)" in out
+    code, out, _ = run(capsys, "rank", "unicycle", "--at", "theta=0.5", "--format", "json")
+    assert json.loads(out)["decision"] == "numeric"
+
+
+def test_rank_closed_form_section(capsys):
+    code, out, err = run(capsys, "rank", "heisenberg", "--closed-form", "--keep", "x,y", "--format", "markdown")
+    assert code == 0, err
+    assert "### Spanning brackets in closed form" in out and "\\left[f, g\\right] = " in out
+    code, out, _ = run(capsys, "rank", "heisenberg", "--closed-form", "--format", "json")
+    block = json.loads(out)["report"]["closed_forms"]
+    assert block["status"] == "ok" and block["words"][2]["value"] == ["0", "0", "2"]
+    code, out, _ = run(capsys, "rank", "heisenberg", "--format", "json")
+    assert json.loads(out)["report"]["closed_forms"] is None
+
+
+def test_default_timeout_in_the_help_is_the_library_default():
+    from liecontrol._symbolic import DEFAULT_TIMEOUT
+    from liecontrol.cli import _DEFAULT_TIMEOUT_TEXT
+
+    assert float(_DEFAULT_TIMEOUT_TEXT) == DEFAULT_TIMEOUT

@@ -7,6 +7,7 @@ import dataclasses
 import json
 import re
 import sys
+from fractions import Fraction
 
 import casadi as ca
 import numpy as np
@@ -309,3 +310,164 @@ def test_without_matplotlib(systems, rank_tests, monkeypatch):
 
 def test_formats_constant():
     assert FORMATS == ("text", "markdown", "html", "json")
+
+
+# ---------------------------------------------------------------------- decisions and closed forms
+DECISION_CASES = {  # (system, point, decision, phrase of the kind in every format)
+    "martinet-exact": ("martinet", {"y": 0.0}, "exact", "rational arithmetic"),
+    "unicycle-certified": ("unicycle", {"theta": 0.5}, "certified", "interval arithmetic"),
+}
+
+
+@pytest.mark.parametrize("case", list(DECISION_CASES))
+def test_every_format_shows_the_decision_kind(case):
+    name, at, decision, phrase = DECISION_CASES[case]
+    system = lc.load_system(name)
+    report = lc.rank_test(system, at, exact=True)
+    assert report.decision == decision
+    if name == "martinet":
+        assert report.growth_vector == (2, 2, 3)
+    assert f"decision: {decision}" in rank_report(system, report) and phrase in rank_report(system, report)
+    md = rank_report(system, report, fmt="markdown")
+    assert f"decision: {decision}" in md and phrase in md
+    data = json.loads(rank_report(system, report, fmt="json"))
+    assert data["decision"] == decision and phrase in data["certificate"]
+    page = rank_report(system, report, fmt="html")
+    check_html(page)
+    assert f"<dt>decision</dt><dd>{decision} (" in page and phrase in page
+
+
+def test_numeric_decision_in_html(systems, rank_tests):
+    page = rank_report(systems["heisenberg"], rank_tests["heisenberg"], fmt="html")
+    assert "<dt>decision</dt><dd>numeric (floating point" in page
+
+
+def test_closed_forms_are_off_by_default(systems, rank_tests):
+    h, report = systems["heisenberg"], rank_tests["heisenberg"]
+    assert json.loads(rank_report(h, report, fmt="json"))["report"]["closed_forms"] is None
+    for fmt in ("text", "markdown", "html"):
+        assert "closed form" not in rank_report(h, report, fmt=fmt).lower()
+
+
+CLOSED_KEYS = {"status", "message", "keep", "defaults", "words", "symbols", "definitions", "substitutions", "det",
+               "seconds", "exact", "verified"}
+
+
+def test_heisenberg_report_with_closed_forms(systems, rank_tests):
+    """Hand computation, [f,g] = Dg·f − Df·g: f = (1, 0, −y), g = (0, 1, x), [f,g] = (0, 0, 2), det = 2."""
+    h, report = systems["heisenberg"], rank_tests["heisenberg"]
+    spec = {"keep": ["x", "y"], "det": True}
+    text = rank_report(h, report, closed_forms=spec)
+    assert "SPANNING BRACKETS IN CLOSED FORM" in text
+    assert "symbols: x, y" in text and "state: z = 0" in text
+    assert "    z  -y" in text and "    z  2" in text and "det(f, g, [f,g]) = 2" in text
+    md = rank_report(h, report, fmt="markdown", closed_forms=spec)
+    assert "### Spanning brackets in closed form" in md and "#### `[f,g]`" in md
+    assert "$$\n\\left[f, g\\right] = \\left[\\begin{matrix}0\\\\0\\\\2\\end{matrix}\\right]\n$$" in md
+    assert "\\det\\left(f, g, \\left[f, g\\right]\\right) = 2" in md
+    block = json.loads(rank_report(h, report, fmt="json", closed_forms=spec))["report"]["closed_forms"]
+    assert set(block) == CLOSED_KEYS and block["status"] == "ok" and block["exact"] is True
+    assert [w["word"] for w in block["words"]] == ["f", "g", "[f,g]"]
+    assert block["words"][0]["value"] == ["1", "0", "-y"] and block["words"][0]["latex_components"][2] == "- y"
+    assert block["words"][2]["latex"] == "\\left[\\begin{matrix}0\\\\0\\\\2\\end{matrix}\\right]"
+    assert block["det"] == {"value": "2", "latex": "2"} and block["symbols"] == ["x", "y"]
+    assert block["substitutions"] == {"z": "0"} and block["keep"] == ["x", "y"]
+    assert block["verified"] is not None and block["verified"] < 1e-12
+    page = rank_report(h, report, fmt="html", closed_forms=spec)
+    pngs = check_html(page)
+    assert len(pngs) == 1 + 9 + 1  # singular values; 3 words x 3 components; the determinant
+    assert "<h2>Spanning brackets in closed form</h2>" in page
+    assert "<details><summary>LaTeX source</summary>" in page
+    assert 'alt="- y"' in page and "\\left[\\begin{matrix}1\\\\0\\\\- y\\end{matrix}\\right]" in page
+
+
+def test_closed_forms_without_kept_symbols_are_numbers(systems):
+    """Nothing kept: exact numbers at the report's point. Martinet at y = 1/2, by hand: [f,g] = −Df·g = (0, 0, −y)."""
+    m = systems["martinet"]
+    report = lc.rank_test(m, {"y": 0.5})
+    block = json.loads(rank_report(m, report, fmt="json", closed_forms=True))["report"]["closed_forms"]
+    assert block["status"] == "ok" and block["symbols"] == [] and block["exact"]
+    words = {w["word"]: w["value"] for w in block["words"]}
+    assert words == {"f": ["1", "0", "1/8"], "g": ["0", "1", "0"], "[f,g]": ["0", "0", "-1/2"]}
+    assert block["substitutions"] == {"x": "0", "y": "1/2", "z": "0"}
+    for w, v in zip(report.words, report.word_values):  # the same numbers as the numeric report
+        np.testing.assert_allclose([float(Fraction(t)) for t in words[w]], v, rtol=1e-15)
+
+
+def test_closed_forms_keep_params_in_new_symbols():
+    """A parameter as an expression in new symbols (like the paper's L_0 = lam*L): k = lam*b; by hand [f,g] = (0, 0, 2k)."""
+    s = ca.SX.sym("s", 3)
+    k = ca.SX.sym("k")
+    system = lc.DriftlessSystem(s, {"f": ca.vertcat(1, 0, -k * s[1]), "g": ca.vertcat(0, 1, k * s[0])}, params=k,
+                                param_defaults={"k": 1.0}, state_names=["x", "y", "z"], name="scaled")
+    report = lc.rank_test(system)
+    spec = {"keep": ["x"], "params": {"k": "lam*b"}}
+    block = json.loads(rank_report(system, report, fmt="json", closed_forms=spec))["report"]["closed_forms"]
+    assert [w["value"] for w in block["words"]] == [["1", "0", "0"], ["0", "1", "b*lam*x"], ["0", "0", "2*b*lam"]]
+    assert set(block["symbols"]) == {"x", "lam", "b"} and block["substitutions"]["k"] == "b*lam"
+    assert block["words"][2]["latex_components"][2] == "2 b \\lambda"  # lam is written \lambda
+    md = rank_report(system, report, fmt="markdown", closed_forms=spec)
+    assert "$$\n\\left[f, g\\right] = \\left[\\begin{matrix}0\\\\0\\\\2 b \\lambda\\end{matrix}\\right]\n$$" in md
+
+
+def test_closed_form_timeout_is_reported_in_the_section():
+    s = ca.SX.sym("s", 2)
+    e = s[0]
+    for _ in range(14):
+        e = e * e + s[1]  # degree 2^14 in s_0: far beyond the budget
+    system = lc.DriftlessSystem(s, {"f": ca.vertcat(1, e), "g": ca.vertcat(0, 1)}, state_names=["a", "b"], name="slow")
+    report = lc.rank_test(system, [0.5, 0.1], depth=1)
+    spec = {"keep": ["a", "b"], "timeout": 0.3}
+    block = json.loads(rank_report(system, report, fmt="json", closed_forms=spec))["report"]["closed_forms"]
+    assert block["status"] == "timeout" and "within 0.3 s" in block["message"] and block["words"] == []
+    assert "not computed: could not simplify" in rank_report(system, report, closed_forms=spec)
+    assert "Not computed: could not simplify" in rank_report(system, report, fmt="markdown", closed_forms=spec)
+    page = rank_report(system, report, fmt="html", closed_forms=spec)
+    check_html(page)
+    assert "Spanning brackets in closed form" in page and "Not computed" in page
+
+
+def test_html_shows_the_source_when_mathtext_fails(systems, rank_tests, monkeypatch):
+    from matplotlib import mathtext
+
+    from liecontrol.report._closed_forms import render_math
+
+    assert render_math("x^{2}").startswith("data:image/png;base64,")
+    assert render_math(r"\left[\begin{matrix}1\\2\end{matrix}\right]") is None  # mathtext has no matrices
+    assert render_math(r"\begin{cases} 1 & \text{for}\: y > 0 \end{cases}") is None
+
+    def broken(*args, **kwargs):
+        raise ValueError("cannot parse")
+
+    monkeypatch.setattr(mathtext, "math_to_image", broken)
+    page = rank_report(systems["heisenberg"], rank_tests["heisenberg"], fmt="html", closed_forms={"keep": ["x", "y"]})
+    assert len(check_html(page)) == 1  # only the singular-value figure
+    assert "<td><code>- y</code></td>" in page and "9 entries could not be drawn" in page
+
+
+def test_closed_forms_argument_errors(systems, rank_tests):
+    h, report = systems["heisenberg"], rank_tests["heisenberg"]
+    with pytest.raises(lc.InvalidInputError, match="unknown key.*'kept'"):
+        rank_report(h, report, closed_forms={"kept": ["x"]})
+    with pytest.raises(lc.InvalidInputError, match="closed_forms"):
+        rank_report(h, report, closed_forms="yes")
+    with pytest.raises(lc.InvalidInputError, match="timeout"):
+        rank_report(h, report, closed_forms={"timeout": -1})
+    with pytest.raises(lc.InvalidInputError, match="unknown state variable or parameter 'w'"):
+        rank_report(h, report, closed_forms={"keep": ["w"]})
+    other = lc.closed_form(h, "[f,g]")
+    with pytest.raises(lc.InvalidInputError, match="spanning words are f, g, \\[f,g\\]"):
+        rank_report(h, report, closed_forms=other)
+    given = lc.closed_form(h, ["f", "g", "[f,g]"], keep=["x", "y"])
+    assert "    z  x" in rank_report(h, report, closed_forms=given)
+
+
+def test_closed_forms_without_matplotlib(systems, rank_tests, monkeypatch):
+    for mod in [m for m in sys.modules if m == "matplotlib" or m.startswith("matplotlib.")]:
+        monkeypatch.delitem(sys.modules, mod)
+    monkeypatch.setitem(sys.modules, "matplotlib", None)
+    h, report = systems["heisenberg"], rank_tests["heisenberg"]
+    for fmt in ("text", "markdown", "json"):
+        assert "2" in rank_report(h, report, fmt=fmt, closed_forms=True)
+    with pytest.raises(MissingDependencyError):
+        rank_report(h, report, fmt="html", closed_forms=True)

@@ -310,6 +310,65 @@ def test_closed_form_of_an_expression_and_foreign_symbols():
         closed_form(h, ca.SX.sym("q") * x, keep=["x"])
 
 
+# Closed forms of the catalog systems against hand computations with the convention [f,g] = Dg·f − Df·g
+# (Df the Jacobian of f). Every state variable is kept, so the result is the vector field itself.
+_TH = sp.Symbol("theta", real=True)
+_Y = sp.Symbol("y", real=True)
+_X2, _X3 = sp.symbols("x2 x3", real=True)
+
+HAND = {
+    # unicycle: drive = (cos θ, sin θ, 0), turn = (0, 0, 1); D(turn) = 0, D(drive)·turn = (−sin θ, cos θ, 0)
+    "unicycle": ({}, {
+        "[drive,turn]": [sp.sin(_TH), -sp.cos(_TH), 0],        # 0 − D(drive)·turn
+        "[turn,[drive,turn]]": [sp.cos(_TH), sp.sin(_TH), 0],  # D(v)·turn with v = (sin θ, −cos θ, 0): = drive
+        "[drive,[drive,turn]]": [0, 0, 0],                      # D(v)·drive − D(drive)·v, both 0 (no θ-component)
+    }),
+    # Heisenberg: f = (1, 0, −y), g = (0, 1, x); Dg·f = (0, 0, 1), Df·g = (0, 0, −1); [f,g] is constant
+    "heisenberg": ({}, {
+        "[f,[f,g]]": [0, 0, 0],                                 # 0 − Df·(0, 0, 2) = 0: Df has no z-column
+        "[g,[f,g]]": [0, 0, 0],
+    }),
+    # Martinet: f = (1, 0, y²/2), g = (0, 1, 0); Df·g = (0, 0, y), Dg = 0
+    "martinet": ({}, {
+        "[f,g]": [0, 0, -_Y],                                   # 0 − Df·g
+        "[g,[f,g]]": [0, 0, -1],                                # D(0, 0, −y)·g − 0
+        "[f,[f,g]]": [0, 0, 0],                                 # D(0, 0, −y)·f − Df·(0, 0, −y) = 0 − 0
+    }),
+    # chained form, n = 5: g1 = (1, 0, x2, x3, x4), g2 = (0, 1, 0, 0, 0); Dg1 shifts: (Dg1·v)_k = v_{k-1}, k ≥ 3
+    "chained": ({"n": 5}, {
+        "[g1,g2]": [0, 0, -1, 0, 0],                            # 0 − Dg1·e2
+        "[g1,[g1,g2]]": [0, 0, 0, 1, 0],                        # 0 − Dg1·(−e3)
+        "[g2,[g1,g2]]": [0, 0, 0, 0, 0],                        # constant field, Dg2 = 0
+        "[g1,[g1,[g1,g2]]]": [0, 0, 0, 0, -1],                  # 0 − Dg1·e4
+        "[g1,[g1,[g1,[g1,g2]]]]": [0, 0, 0, 0, 0],              # Dg1·e5 = 0
+    }),
+}
+
+
+@pytest.mark.parametrize("name", list(HAND))
+def test_closed_forms_of_catalog_brackets_match_hand_computation(name):
+    options, expected = HAND[name]
+    system = lc.load_system(name, **options)
+    words = list(expected)
+    cf = closed_form(system, words, keep=list(system.state_names))
+    assert cf.exact and cf.words == tuple(words)
+    for k, w in enumerate(words):
+        hand = sp.Matrix(expected[w])
+        assert sp.simplify(cf.column(k) - hand) == sp.zeros(system.dimension, 1), w
+        # the SymPy translation of the CasADi bracket agrees as well
+        assert sp.simplify(bracket_sympy(system, w) - hand) == sp.zeros(system.dimension, 1), w
+
+
+def test_chained_form_brackets_by_hand_at_n_4_with_det():
+    """n = 4: g1, g2, [g1,g2], [g1,[g1,g2]] = e1 + x2 e3 + x3 e4, e2, −e3, e4: determinant −1 everywhere."""
+    c4 = lc.load_system("chained", n=4)
+    words = ["g1", "g2", "[g1,g2]", "[g1,[g1,g2]]"]
+    cf = closed_form(c4, words, keep=list(c4.state_names), det=True)
+    hand = sp.Matrix([[1, 0, 0, 0], [0, 1, 0, 0], [_X2, 0, -1, 0], [_X3, 0, 0, 1]])
+    assert sp.simplify(cf.expr - hand) == sp.zeros(4, 4)
+    assert cf.det == hand.det() == -1
+
+
 def test_closed_form_timeout_is_clean():
     s = ca.SX.sym("s", 2)
     e = s[0]
