@@ -18,7 +18,7 @@ from ._errors import InvalidInputError, LieControlError, ValidityError
 from ._stroke import Stroke
 from ._checks import unit_interval
 from ._compile import native
-from ._system import DriftlessSystem, _BufferedCall, _ident
+from ._system import DriftlessSystem, _BufferedCall, _ident, map_function, map_threads
 
 __all__ = ["simulate", "SimulationResult", "SimulationError", "WATCH_POINTS"]
 
@@ -135,15 +135,18 @@ class _Simulator:
         V = valid.map(points)(Xg, ca.repmat(P, 1, points))
         self.segment = ca.Function("segment", [X0, U, TT, P], [Xg[:, -1], Xg, V])
         self.valid = valid
-        self._strokes: OrderedDict[tuple[int, int], ca.Function] = OrderedDict()
+        self._strokes: OrderedDict[tuple[int, int, int], ca.Function] = OrderedDict()
         self._calls = threading.local()
 
     def stroke_function(self, k: int, n: int) -> ca.Function:
-        """``(x0 (n,1), U (m,K), T (1,K), P (p,K))`` → states, grid, validity; mapped over ``n`` strokes."""
-        key = (k, n)
+        """``(x0 (n,1), U (m,K), T (1,K), P (p,K))`` → states, grid, validity; mapped over ``n`` strokes.
+
+        Batches run on :func:`~liecontrol._system.map_threads` threads.
+        """
+        key = (k, n, map_threads())
         if key not in self._strokes:
             fn = self.segment.mapaccum("stroke", k)
-            self._strokes[key] = fn if n == 1 else fn.map(n, "serial")
+            self._strokes[key] = fn if n == 1 else map_function(fn, n)
             if len(self._strokes) > _CACHE_SIZE:
                 self._strokes.popitem(last=False)
         self._strokes.move_to_end(key)
@@ -155,12 +158,13 @@ class _Simulator:
         if calls is None:
             calls = self._calls.calls = OrderedDict()
         fn = self.stroke_function(k, n)
-        call = calls.get((k, n))
+        key = (k, n, map_threads())
+        call = calls.get(key)
         if call is None or call.function is not fn:
-            call = calls[(k, n)] = _BufferedCall(fn)
+            call = calls[key] = _BufferedCall(fn)
             if len(calls) > _CACHE_SIZE:
                 calls.popitem(last=False)
-        calls.move_to_end((k, n))
+        calls.move_to_end(key)
         return call
 
 

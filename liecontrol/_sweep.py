@@ -466,6 +466,12 @@ class _Task:
     stroke_index: np.ndarray | None = None
 
 
+def _run_task_on_executor(task: _Task) -> dict[str, np.ndarray]:
+    """:func:`_run_task` for an executor: the executor parallelises, so the chunk's batch runs on one thread."""
+    with _system.single_threaded():
+        return _run_task(task)
+
+
 def _run_task(task: _Task) -> dict[str, np.ndarray]:
     """Compute one chunk on this thread's own copy of the system."""
     system = _local_copy(task.system)
@@ -498,7 +504,7 @@ def _execute(tasks: list[_Task], executor: Executor | None, progress: Any, desc:
             futures: dict[Future, int] = {}
             try:
                 for i, task in enumerate(tasks):
-                    futures[executor.submit(_run_task, task)] = i
+                    futures[executor.submit(_run_task_on_executor, task)] = i
                 for fut in as_completed(futures):
                     results[futures[fut]] = fut.result()
                     bar.update(1)

@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import os
 import pickle
 import threading
 import re
 from collections import OrderedDict
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from types import MappingProxyType
 from typing import Any
 
@@ -534,11 +535,11 @@ class DriftlessSystem:
 
     def _mapped(self, key: tuple[str, ...], n: int) -> ca.Function:
         maps = self._cache.maps
-        mkey = (key, n)
+        mkey = (key, n, map_threads())
         if mkey in maps:
             maps.move_to_end(mkey)
             return maps[mkey]
-        fn = self._function(key).map(n, "serial")
+        fn = map_function(self._function(key), n)
         maps[mkey] = fn
         if len(maps) > _MAP_CACHE_SIZE:
             maps.popitem(last=False)
@@ -733,6 +734,55 @@ def _rebuild_system(payload: Mapping[str, Any]) -> DriftlessSystem:
     return system
 
 
+_THREADS = threading.local()
+
+
+def map_threads() -> int:
+    """Threads a batched (mapped) evaluation runs on.
+
+    ``$LIECONTROL_THREADS`` if set, else the CPUs this process may run on;
+    1 inside :func:`single_threaded` (sweep chunks run by an executor, which
+    parallelises already).
+    """
+    override = getattr(_THREADS, "count", None)
+    if override is not None:
+        return override
+    env = os.environ.get("LIECONTROL_THREADS")
+    if env:
+        try:
+            count = int(env)
+        except ValueError:
+            count = 0
+        if count < 1:
+            raise InvalidInputError(f"the environment variable LIECONTROL_THREADS must be an integer >= 1, got {env!r}")
+        return count
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
+@contextlib.contextmanager
+def single_threaded() -> Iterator[None]:
+    """Within this block (on this thread) batched evaluations use one thread."""
+    previous = getattr(_THREADS, "count", None)
+    _THREADS.count = 1
+    try:
+        yield
+    finally:
+        _THREADS.count = previous
+
+
+def map_function(fn: ca.Function, n: int) -> ca.Function:
+    """``fn`` mapped over ``n`` columns, on :func:`map_threads` CasADi threads when there are enough columns.
+
+    CasADi's thread map gives each thread its own evaluation memory; the
+    results are identical to the serial map.
+    """
+    threads = min(map_threads(), n // 2)
+    return fn.map(n, "thread", threads) if threads > 1 else fn.map(n, "serial")
+
+
 class _BufferedCall:
     """Evaluate a CasADi Function with dense inputs through its low-overhead buffer interface.
 
@@ -793,7 +843,7 @@ class _Cache:
         self.single = threading.local()
         self.brackets: dict[Tree, ca.SX] = {}
         self.functions: dict[tuple[str, ...], ca.Function] = {}
-        self.maps: OrderedDict[tuple[tuple[str, ...], int], ca.Function] = OrderedDict()
+        self.maps: OrderedDict[tuple[tuple[str, ...], int, int], ca.Function] = OrderedDict()
         self.canonical: dict[tuple, tuple[str, ...]] = {}
 
 
