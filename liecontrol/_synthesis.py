@@ -162,8 +162,9 @@ def synthesize(
     3. With ``refine``, Newton's method on the simulated end state corrects
        the signed displacements ``z_j`` (the stroke of word ``j`` has
        amplitude ``|z_j|^(1/depth_j)``) until ``|x(T) − target| ≤ tol·|size·direction|``;
-       the Jacobian comes from one batched simulation of ``n + 1`` strokes
-       (forward differences).
+       the Jacobian comes from one batched simulation of forward differences
+       and is then updated by Broyden's rule from each step (one simulation
+       per iteration), differenced afresh when the residual stops halving.
 
     Commutators return the controls' integral to zero, so the stroke is
     closed whenever the direction has no component along the fields
@@ -247,15 +248,18 @@ def synthesize(
     error, iterations = error_before, 0
     if refine:
         cols = np.flatnonzero(free)
+        jac: np.ndarray | None = None
+        jac_fresh = True
         while error > tol and iterations < max_iter:
-            h = 1e-6 * max(np.abs(z).max(), 1e-300)
-            trial = np.vstack([z, z + h * np.eye(z.size)[cols]])
-            states = end_states(trial)
-            residual = states[0] - target
-            jac = (states[1:] - states[0]).T / h
+            if jac is None:
+                # forward differences around the current point: one batched simulation of len(cols) strokes
+                h = 1e-6 * max(np.abs(z).max(), 1e-300)
+                states = end_states(z + h * np.eye(z.size)[cols])
+                jac = (states - final).T / h
+            residual = final - target
             step = np.zeros(z.size)
             step[cols] = np.linalg.lstsq(jac, residual, rcond=None)[0]
-            # damped Newton: halve the step until the residual decreases
+            # damped step: halve it until the residual decreases
             for _ in range(8):
                 candidate = z - step
                 new_final = end_states(candidate)[0]
@@ -264,7 +268,17 @@ def synthesize(
                     break
                 step = step / 2
             else:
-                break
+                if jac_fresh:
+                    break
+                jac, jac_fresh = None, True  # a stale quasi-Newton Jacobian: difference again
+                continue
+            # Broyden's update of the Jacobian from the step just taken (one simulation per iteration); a fresh
+            # difference Jacobian when the residual fell by less than half
+            s = -step[cols]
+            jac = jac + np.outer((new_final - final) - jac @ s, s) / float(s @ s)
+            jac_fresh = False
+            if new_error > 0.5 * error:
+                jac, jac_fresh = None, True
             z, final, error = candidate, new_final, new_error
             iterations += 1
     stroke = _stroke_of(system, trees, z).simplified()

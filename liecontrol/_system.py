@@ -779,7 +779,7 @@ def map_function(fn: ca.Function, n: int) -> ca.Function:
     CasADi's thread map gives each thread its own evaluation memory; the
     results are identical to the serial map.
     """
-    threads = min(map_threads(), n // 2)
+    threads = min(map_threads(), n)
     return fn.map(n, "thread", threads) if threads > 1 else fn.map(n, "serial")
 
 
