@@ -14,7 +14,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from importlib.metadata import entry_points
 from pathlib import Path
 from typing import Any
@@ -227,9 +227,10 @@ def _build_parser() -> argparse.ArgumentParser:
                     "in new symbols, which are kept (--param L_0=lam*L keeps lam and L), numbers are read as their "
                     "shortest decimal (0.01 -> 1/100), and a state variable neither given in --at, nor kept, nor "
                     "mentioned in an expression takes the value of the system's default point (the Python API "
-                    "asks for every state variable the brackets depend on). Example, the paper's parametrisation "
-                    "of the Purcell swimmer: liecontrol brackets purcell-wall-linearized --closed-form --param "
-                    "L_m=L,L_0=lam*L,L_p=L --keep lam,y --format latex",
+                    "asks for every state variable the brackets depend on). A system may declare a "
+                    "parametrisation (the Purcell swimmers: L_m = L_p = L, L_0 = lam*L): keeping one of its "
+                    "symbols applies it, e.g. liecontrol brackets purcell-wall-linearized --closed-form --keep "
+                    "lam,y --format latex (L = 1; keep lam,L,y for both).",
     )
     _common(br, formats=("text", "markdown", "json", "latex"))
     br.add_argument("--word", action="append", metavar="WORD", help="a bracket word (repeatable); default: Hall basis")
@@ -416,6 +417,33 @@ def _keep_items(
     return names, named
 
 
+def _parametrised(system: Any, keep: Sequence[str] | None, exprs: dict[str, Any]) -> dict[str, Any]:
+    """Apply the system's declared parametrisation when ``--keep`` names one of its symbols.
+
+    A system may declare ``metadata["parametrisation"] = {"params": {parameter: expression}, "symbols":
+    {symbol: value}}`` (the Purcell swimmers: ``L_0 = lam*L``, ``L_m = L_p = L``). When a plain ``--keep`` name
+    is one of those symbols and not a state variable or parameter, every parameter the user did not set with
+    ``--param`` takes its expression, the symbols not kept their values.
+    """
+    spec = system.metadata.get("parametrisation")
+    if not isinstance(spec, Mapping):
+        return exprs
+    symbols = dict(spec.get("symbols", {}))
+    known = {*system.state_names, *system.param_names}
+    kept = {part.strip() for item in keep or [] for part in _split_top(item) if "=" not in part}
+    wanted = (kept & set(symbols)) - known
+    if not wanted:
+        return exprs
+    import sympy as sp
+
+    values = {sp.Symbol(k): sp.nsimplify(v) for k, v in symbols.items() if k not in kept}
+    out = dict(exprs)
+    for param, expr in dict(spec.get("params", {})).items():
+        if param in system.param_names and param not in out:
+            out[param] = str(sp.sympify(expr, locals={k: sp.Symbol(k) for k in symbols}).xreplace(values))
+    return out
+
+
 def _closed_form_brackets(args: argparse.Namespace) -> None:
     from ._symbolic import SimplificationTimeout, SymbolicError
     from .report._closed_forms import CLOSED_FORMS_SCHEMA, compute_section, mentioned_names
@@ -425,6 +453,7 @@ def _closed_form_brackets(args: argparse.Namespace) -> None:
     exprs = {k: v for k, v in given.items() if isinstance(v, str)}
     system = load_system(args.system, **numeric)
     state_names, param_names = tuple(system.state_names), tuple(system.param_names)
+    exprs = _parametrised(system, args.keep, exprs)
     for k in exprs:
         if k not in param_names:
             from ._registry import _plugin

@@ -27,6 +27,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import cached_property
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -326,11 +327,18 @@ class LinkChain:
             self._ends_fn = ca.Function("ends", [self.q, self.p], [self.end_points()])
         return self._ends_fn
 
-    def system(self, *, description: str | None = None, default_point: Mapping[str, float] | None = None) -> DriftlessSystem:
+    def system(
+        self,
+        *,
+        description: str | None = None,
+        default_point: Mapping[str, float] | None = None,
+        metadata: Mapping[str, Any] | None = None,
+    ) -> DriftlessSystem:
         """The driftless system ``q' = Σ_k h_k u_k``.
 
         Its metadata: ``plane = ("x", "y", "theta")``, ``draw`` (the links),
-        ``wall = 0.0`` for the wall laws, ``links = N``.
+        ``wall = 0.0`` for the wall laws, ``links = N``, and the entries of
+        ``metadata``.
         """
         return DriftlessSystem(
             self.q,
@@ -347,5 +355,6 @@ class LinkChain:
                 "draw": self.draw,
                 "links": self.n_links,
                 **({"wall": 0.0} if self.drag.name != "free" else {}),
+                **dict(metadata or {}),
             },
         )

@@ -93,7 +93,14 @@ def purcell(
         nodes=nodes,
         name=name or f"purcell-{_law_name(drag)}",
     )
-    return chain.system(description=f"Purcell three-link swimmer, {chain.drag.name} drag")
+    metadata = {}
+    if L_m is None and L_0 is None and L_p is None:
+        # the paper's parametrisation, for closed forms in its symbols (``liecontrol brackets ... --keep lam``)
+        metadata["parametrisation"] = {
+            "params": {"L_m": "L", "L_0": "lam*L", "L_p": "L"},
+            "symbols": {"L": float(1.0 if L is None else L), "lam": float(1.0 if lam is None else lam)},
+        }
+    return chain.system(description=f"Purcell three-link swimmer, {chain.drag.name} drag", metadata=metadata)
 
 
 def _law_name(drag: str | DragLaw) -> str:

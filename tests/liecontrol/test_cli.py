@@ -242,19 +242,32 @@ def test_commas_inside_parentheses_do_not_split():
 
 
 def test_purcell_closed_form_example(capsys):
-    """The issue's example: lam is not a parameter of the swimmer; it becomes one through --param L_0=lam*L."""
+    """The issue's example verbatim: lam is the swimmer's declared parametrisation symbol (L_0 = lam*L, L = 1).
+
+    Reference: the paper's h3 = L·λ(2λ+3)/(λ+2)⁴ at θ = α = 0 (eq. net_displ_x), here with L = 1.
+    """
     code, out, err = run(capsys, "brackets", "purcell-wall-linearized", "--closed-form", "--keep", "lam,y",
                          "--format", "latex")
-    assert code == 2 and out == "" and len(err.strip().splitlines()) == 1
-    assert "'lam' is neither a state variable nor a parameter" in err
-    assert "sets the default of L_0" in err and "--param L_0=lam" in err and "L_m, L_0, L_p, r, mu" in err
+    assert code == 0, err
+    assert "\\left[h_{m}, h_{p}\\right] = \\left[\\begin{matrix}\\frac{\\lambda \\left(2 \\lambda + 3\\right)}" \
+           "{\\left(\\lambda + 2\\right)^{4}}\\\\0\\\\0\\\\0\\\\0\\end{matrix}\\right]" in out
+    assert "% parameters: L_m = 1, L_0 = lam, L_p = 1, r = 1/100, mu = 1" in out
+    # both parametrisation symbols kept: L stays symbolic
     code, out, err = run(capsys, "brackets", "purcell-wall-linearized", "--closed-form", "--param",
                          "L_m=L,L_0=lam*L,L_p=L", "--keep", "lam,y", "--word", "[h_m,h_p]", "--format", "latex")
     assert code == 0, err
-    # h3 of the paper at theta = alpha = 0 (the default point's values)
     assert "\\left[h_{m}, h_{p}\\right] = \\left[\\begin{matrix}\\frac{L \\lambda \\left(2 \\lambda + 3\\right)}" \
            "{\\left(\\lambda + 2\\right)^{4}}\\\\0\\\\0\\\\0\\\\0\\end{matrix}\\right]" in out
     assert "% parameters: L_m = L, L_0 = L*lam, L_p = L, r = 1/100, mu = 1" in out
+
+
+def test_builder_option_without_a_declared_parametrisation_is_explained(capsys):
+    """With individual lengths the parametrisation is not declared; keeping lam then names the fix."""
+    code, out, err = run(capsys, "brackets", "purcell-wall-linearized", "--closed-form", "--param", "L_p=2",
+                         "--keep", "lam,y", "--format", "latex")
+    assert code == 2 and out == "" and len(err.strip().splitlines()) == 1
+    assert "'lam' is neither a state variable nor a parameter" in err
+    assert "sets the default of L_0" in err and "--param L_0=lam" in err and "L_m, L_0, L_p, r, mu" in err
 
 
 @pytest.mark.parametrize(
