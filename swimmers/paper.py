@@ -20,6 +20,14 @@ How the claims are checked:
   fields by complex-step differentiation (depth 2) and a fourth-order central difference of the
   complex-step bracket (depth 3). Where a printed formula disagrees with the model, the evidence
   also says what independent fact decides between them (e.g. the paper's own printed vectors).
+- Exact check of the closed forms (h1 … h5, det M, D, p, h3 for unequal links, λ*, the exact law's
+  determinant): the model's closed forms at θ = α = 0 from ``liecontrol._symbolic.closed_form`` (the CasADi
+  algorithm of the model, AD brackets included, evaluated in exact rational arithmetic, ``ℓ = log(2y/r)``
+  kept as a symbol; :data:`FORMS`), compared with the printed formulas in SymPy (:func:`printed_sympy`, the
+  same expressions as the NumPy ``printed_*``) by cancelling the difference. Each closed form is computed
+  once per process (memoised) within :data:`SYMBOLIC_TIMEOUT` seconds; one that fails is reported as not
+  decided symbolically and the numeric verdict stands. The time of each is printed by ``main``
+  (:func:`symbolic_timings`); it is not in the pages, which are reproducible.
 
 Run ``python -m swimmers.paper -o DIR`` (files) or ``python -m swimmers.paper --docs FILE`` (the
 Markdown page only); ``--grid quick|default|full``.
@@ -29,6 +37,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -44,7 +54,7 @@ from . import paper_figures as pf
 from .chain import LinkChain
 
 __all__ = ["Claim", "PaperCheck", "PAPER", "GRIDS", "check_claims", "reproduce", "render_markdown", "to_json",
-           "main"]
+           "main", "printed_sympy", "symbolic_timings"]
 
 TITLE = "Purcell swimmer near a wall"
 AUTHORS = "E. Micalizio, M. Morandotti, H. Shum, M. Zoppello"
@@ -172,9 +182,8 @@ def _ell(y, r=R):
     return np.log(2 * np.asarray(y, float) / r)
 
 
-def printed_h(lam: float, y: float, L: float = 1.0, r: float = R) -> np.ndarray:
-    """h1 … h5 at ``(x, y, 0, 0, 0)`` as printed in the proof of Theorem 1 (rows), linearised law."""
-    l = _ell(y, r)
+def _printed_h_rows(lam, y, L, l) -> list[list[Any]]:
+    """h1 … h5 as printed (rows), in ``ℓ = l``: plain arithmetic, for floats or SymPy symbols alike."""
     h1 = [0, L / (2 * lam + 4), (-3 * lam - 4) / (lam + 2) ** 3, 1, 0]
     h2 = [0, -L / (2 * lam + 4), (-3 * lam - 4) / (lam + 2) ** 3, 0, 1]
     h3 = [L * lam * (2 * lam + 3) / (lam + 2) ** 4, 0, 0, 0, 0]
@@ -182,17 +191,26 @@ def printed_h(lam: float, y: float, L: float = 1.0, r: float = R) -> np.ndarray:
     b = (L * lam**2 * (l**2 * y**2 * (18 * lam**3 + 120 * lam**2 + 228 * lam + 132)
                        - L**2 * (2 * lam + 3) * (lam + 2) ** 2 * (2 + l)) / (12 * l**2 * y**2 * (lam + 2) ** 7))
     c = lam * (3 * l**2 * y**2 * (lam + 2) ** 3 - L**2 * (lam + 1) ** 3 * (2 + l)) / (l**2 * y**2 * (lam + 2) ** 7)
-    return np.array([h1, h2, h3, [a, b, c, 0, 0], [-a, b, -c, 0, 0]], float)
+    return [h1, h2, h3, [a, b, c, 0, 0], [-a, b, -c, 0, 0]]
+
+
+def printed_h(lam: float, y: float, L: float = 1.0, r: float = R) -> np.ndarray:
+    """h1 … h5 at ``(x, y, 0, 0, 0)`` as printed in the proof of Theorem 1 (rows), linearised law."""
+    return np.array(_printed_h_rows(lam, y, L, _ell(y, r)), float)
+
+
+def _printed_p_of(lam, y, L, l):
+    """The printed p(λ, y) in ``ℓ = l`` (floats, arrays or SymPy symbols)."""
+    return (L**2 * lam**4 * (2 * lam + 3) * (
+        L**4 * (lam + 1) ** 3 * (lam + 2) ** 2 * (2 * lam + 3) * (2 + l) ** 2
+        - 3 * L**2 * l**2 * y**2 * (2 + l) * _B(lam)
+        + 18 * l**4 * y**4 * (lam + 2) ** 3 * (3 * lam**3 + 20 * lam**2 + 38 * lam + 22)))
 
 
 def printed_p(lam, y, L: float = 1.0, r: float = R):
     """The polynomial p(λ, y) as printed."""
     lam, y = np.asarray(lam, float), np.asarray(y, float)
-    l = _ell(y, r)
-    return (L**2 * lam**4 * (2 * lam + 3) * (
-        L**4 * (lam + 1) ** 3 * (lam + 2) ** 2 * (2 * lam + 3) * (2 + l) ** 2
-        - 3 * L**2 * l**2 * y**2 * (2 + l) * _B(lam)
-        + 18 * l**4 * y**4 * (lam + 2) ** 3 * (3 * lam**3 + 20 * lam**2 + 38 * lam + 22)))
+    return _printed_p_of(lam, y, L, _ell(y, r))
 
 
 def _A(lam):  # p = L²λ⁴(2λ+3)(A(2+ℓ)² L⁴ − 3B L² (2+ℓ) z + 18 C z²), z = ℓ²y² (coefficients of the printed p)
@@ -207,9 +225,15 @@ def _C(lam):
     return (lam + 2) ** 3 * (3 * lam**3 + 20 * lam**2 + 38 * lam + 22)
 
 
+def _printed_D_of(lam, y, L, l):
+    """The printed D = p/(6(λ+2)¹⁰ℓ⁴y⁴) in ``ℓ = l`` (floats, arrays or SymPy symbols)."""
+    return _printed_p_of(lam, y, L, l) / (6 * (lam + 2) ** 10 * l**4 * y**4)
+
+
 def printed_D(lam, y, L: float = 1.0, r: float = R):
     """D(λ) = p(λ, y) / (6 (λ+2)¹⁰ ℓ⁴ y⁴) as printed."""
-    return printed_p(lam, y, L, r) / (6 * (lam + 2) ** 10 * _ell(y, r) ** 4 * np.asarray(y, float) ** 4)
+    lam, y = np.asarray(lam, float), np.asarray(y, float)
+    return _printed_D_of(lam, y, L, _ell(y, r))
 
 
 def corrected_D(lam, y, L: float = 1.0, r: float = R):
@@ -217,9 +241,14 @@ def corrected_D(lam, y, L: float = 1.0, r: float = R):
     return -printed_p(lam, y, L, r) / (6 * (lam + 2) ** 18 * _ell(y, r) ** 4 * np.asarray(y, float) ** 4)
 
 
+def _printed_det_M_of(total, l, mu, pi):
+    """The printed det M in ``ℓ = l``, ``total = L₋₁+L₀+L₁`` and the number ``pi`` (float or SymPy)."""
+    return 8 * pi**3 * mu**3 * total**5 / (3 * l**3)
+
+
 def printed_det_M(lengths: Sequence[float], y: float, r: float = R, mu: float = MU) -> float:
     """det M = 8π³μ³(L₋₁+L₀+L₁)⁵/(3ℓ³) at the flat horizontal configuration, as printed."""
-    return 8 * np.pi**3 * mu**3 * float(sum(lengths)) ** 5 / (3 * _ell(y, r) ** 3)
+    return float(_printed_det_M_of(float(sum(lengths)), float(_ell(y, r)), mu, np.pi))
 
 
 def printed_h3_unequal(Lm: float, L0: float, Lp: float) -> float:
@@ -444,6 +473,19 @@ class _Context:
         cases = [(L, lam, y) for L in self.g["Ls"] for lam in self.g["lams"] for y in self.g["ys"]]
         self.cases = np.array(cases)  # (N, 3): L, λ, y
         self._cache: dict[str, Any] = {}
+        self.symbolic_seconds: dict[str, float] = {}  # wall time of each closed form used (when computed)
+
+    def form(self, name: str) -> tuple[Any, str | None]:
+        """The closed form ``name`` of :data:`FORMS` (a ``liecontrol._symbolic.ClosedForm``, or the ``Locus``
+        for ``"locus"``) and ``None``, or ``None`` and why it could not be computed (e.g. a
+        ``SimplificationTimeout`` after :data:`SYMBOLIC_TIMEOUT` seconds). Computed once per run, and memoised
+        for the process (:func:`symbolic_timings`)."""
+        key = f"form:{name}"
+        if key not in self._cache:
+            self._cache[key] = _memo_form(name, self)
+            self.symbolic_seconds[name] = self._cache[key][2]
+        value, why, _ = self._cache[key]
+        return value, why
 
     def describe_aligned(self) -> str:
         g = self.g
@@ -534,6 +576,416 @@ class _Context:
         return out
 
 
+# ============================================================================ exact comparisons (SymPy)
+SYMBOLIC_TIMEOUT = 60.0
+"""Time budget in seconds of each closed form of the model (``liecontrol._symbolic.closed_form``)."""
+
+_AT0 = {"theta": 0, "alpha_m": 0, "alpha_p": 0}  # the aligned configuration s⁰ (x, y kept)
+_PAPER_LENGTHS = {"L_m": "L", "L_0": "lam*L", "L_p": "L"}  # the paper's parametrisation
+_KEEP_ELL = {"ell": "log(2*y/r)"}  # ℓ, kept as a symbol (r = 1/100, its default)
+_UNEQUAL = ["L_m", "L_0", "L_p"]
+
+FORMS: dict[str, str] = {
+    "lin": "h1 … h5 and det[h1 … h5], linearised law",
+    "exact": "h1 … h5 and det[h1 … h5], exact law",
+    "free": "h1 … h5 and det[h1 … h5], no wall",
+    "detM:lin": "det M for symbolic L₋₁, L₀, L₁, μ, linearised law",
+    "detM:exact": "det M for symbolic L₋₁, L₀, L₁, μ, exact law",
+    "h3u:lin": "h3 for symbolic L₋₁, L₀, L₁, linearised law",
+    "h3u:exact": "h3 for symbolic L₋₁, L₀, L₁, exact law",
+    "h3u:free": "h3 for symbolic L₋₁, L₀, L₁, no wall",
+    "locus": "zeros in y ∈ [0.05, 5] of the linearised det[h1 … h5] at λ = L = 1 (closed_form_locus)",
+}
+"""The closed forms of the model the claims compare with (all at θ = α = 0; ``L₋₁ = L₁ = L``, ``L₀ = λL``
+unless the lengths are symbolic; ``ℓ = log(2y/r)`` a symbol)."""
+
+SYMBOLIC_METHOD = "the model's closed form from liecontrol._symbolic.closed_form, see the method note"
+
+_FORM_MEMO: dict[tuple[str, float], tuple[Any, str | None, float]] = {}
+LAW_NAMES = {"lin": "linearised law", "exact": "exact law", "free": "free law"}
+
+
+def _compute_form(name: str, ctx: _Context, timeout: float) -> Any:
+    """Compute the closed form ``name`` of :data:`FORMS` from the models (may raise ``SymbolicError``)."""
+    from liecontrol._symbolic import SymbolicError, closed_form, closed_form_locus
+
+    if name == "locus":
+        lin, why = ctx.form("lin")
+        if lin is None:
+            raise SymbolicError(f"no closed form of the linearised law ({why})")
+        return closed_form_locus(lin, "y", (0.05, 5.0), values={"lam": 1, "L": 1}, solve_for="ell**2*y**2")
+    kind, _, law = name.partition(":")
+    if kind in ("lin", "exact", "free"):
+        system = {"lin": _system(LIN), "exact": _system(EXACT), "free": _free()}[kind]
+        keep = ["y"] if kind == "free" else _KEEP_ELL
+        return closed_form(system, list(WORDS), at=_AT0, params=_PAPER_LENGTHS, keep=keep, det=True,
+                           timeout=timeout)
+    if kind == "detM":
+        chain = LinkChain(3, {"lin": LIN, "exact": EXACT}[law], length_names=_UNEQUAL,
+                          angle_names=["alpha_m", "alpha_p"], field_names=["h_m", "h_p"])
+        return closed_form(chain.system(), ca.det(chain.grand_resistance), at=_AT0,
+                           keep=["mu", *_UNEQUAL, _KEEP_ELL], timeout=timeout)
+    if kind == "h3u":
+        system = {"lin": _system(LIN), "exact": _system(EXACT), "free": _free()}[law]
+        keep = [*_UNEQUAL, "y" if law == "free" else _KEEP_ELL]
+        return closed_form(system, "[h_m,h_p]", at=_AT0, keep=keep, timeout=timeout)
+    raise KeyError(name)
+
+
+def _memo_form(name: str, ctx: _Context) -> tuple[Any, str | None, float]:
+    """``(value, None, seconds)`` or ``(None, reason, seconds)``; memoised per name and time budget (a failure
+    too: trying again in the same process would spend the budget again)."""
+    from liecontrol._symbolic import SymbolicError
+
+    key = (name, float(SYMBOLIC_TIMEOUT))
+    if key not in _FORM_MEMO:
+        t0 = time.perf_counter()
+        try:
+            value, why = _compute_form(name, ctx, float(SYMBOLIC_TIMEOUT)), None
+        except SymbolicError as exc:  # SimplificationTimeout included: the claim says it was not decided
+            value, why = None, str(exc)
+        _FORM_MEMO[key] = (value, why, time.perf_counter() - t0)
+    return _FORM_MEMO[key]
+
+
+def symbolic_timings() -> dict[str, float]:
+    """Seconds spent on each closed form computed in this process (at the current :data:`SYMBOLIC_TIMEOUT`)."""
+    return {name: v[2] for (name, budget), v in _FORM_MEMO.items() if budget == float(SYMBOLIC_TIMEOUT)}
+
+
+def _symbols(*names: str) -> list[Any]:
+    """Real SymPy symbols of these names (those of the closed forms: ``L``, ``lam``, ``y``, ``ell``, ``mu``, …)."""
+    import sympy as sp
+
+    return [sp.Symbol(n, real=True) for n in names]
+
+
+def printed_sympy() -> dict[str, Any]:
+    """The printed formulas in SymPy, from the same expressions as the NumPy ``printed_*`` functions:
+    ``"h"`` (h1 … h5, columns), ``"p"``, ``"D"``, ``"det_M"`` (lengths ``L_m, L_0, L_p``), ``"h3_unequal"``,
+    ``"lambda_star"``; in the symbols ``L, lam, y, ell, mu, L_m, L_0, L_p``."""
+    import sympy as sp
+
+    L, lam, y, ell, mu, Lm, L0, Lp = _symbols("L", "lam", "y", "ell", "mu", "L_m", "L_0", "L_p")
+    return {
+        "h": [sp.Matrix(row) for row in _printed_h_rows(lam, y, L, ell)],
+        "p": _printed_p_of(lam, y, L, ell),
+        "D": _printed_D_of(lam, y, L, ell),
+        "det_M": _printed_det_M_of(Lm + L0 + Lp, ell, mu, sp.pi),
+        "h3_unequal": sp.Matrix([printed_h3_unequal(Lm, L0, Lp), 0, 0, 0, 0]),
+        "lambda_star": (sp.sqrt(97) - 1) / 8,
+    }
+
+
+def _zero(expr: Any) -> bool:
+    """A rational function (every entry of a matrix) cancels to 0 (``sympy.cancel``)."""
+    import sympy as sp
+
+    if isinstance(expr, sp.MatrixBase):
+        return all(_zero(e) for e in expr)
+    return sp.cancel(sp.together(expr)) == 0
+
+
+def _same_sign(expr: Any, gens: Sequence[Any]) -> bool:
+    """Every coefficient of numerator and denominator (polynomials in ``gens``) has one sign per part: the
+    expression is nonzero with a fixed sign wherever every generator is positive."""
+    import sympy as sp
+
+    num, den = sp.fraction(sp.cancel(sp.together(expr)))
+    if num == 0:
+        return False
+    for part in (num, den):
+        if not part.free_symbols <= set(gens):
+            return False
+        if len({bool(c > 0) for c in sp.Poly(part, *gens).coeffs()}) != 1:
+            return False
+    return True
+
+
+def _undecided(ctx: _Context, *names: str) -> str | None:
+    """Why the exact comparison could not be made (a closed form failed), or None."""
+    for n in names:
+        value, why = ctx.form(n)
+        if value is None:
+            return f"Exact comparison not decided symbolically: the closed form ({FORMS[n]}) failed: {why}."
+    return None
+
+
+def _sym_field(ctx: _Context, k: int) -> tuple[bool | None, str]:
+    """h1, h2, h3 (k = 0, 1, 2) on both laws: printed − model cancels to 0; no y, no ℓ."""
+    why = _undecided(ctx, "lin", "exact")
+    if why:
+        return None, why
+    printed = printed_sympy()["h"][k]
+    y, ell = _symbols("y", "ell")
+    out = {}
+    for name in ("lin", "exact"):
+        col = ctx.form(name)[0].column(k)
+        out[name] = (_zero(col - printed), not (col.free_symbols & {y, ell}), col)
+    ok = out["lin"][0] and out["exact"][0]
+    word = WORDS[k]
+    if ok:
+        text = (f"Exact (SymPy; {SYMBOLIC_METHOD}): printed − model cancels to 0 in every component, on the "
+                f"linearised and on the exact law")
+        if all(v[1] for v in out.values()):
+            text += "; it contains neither y nor ℓ (no wall effect at s⁰)"
+        return True, text + "."
+    bad = [name for name in ("lin", "exact") if not out[name][0]]
+    return False, (f"Exact (SymPy; {SYMBOLIC_METHOD}): printed − model does NOT cancel on the "
+                   f"{' and '.join(LAW_NAMES[b] for b in bad)}: the model's `{word}` is "
+                   + "; ".join(f"{LAW_NAMES[b]} {_sx(list(out[b][2]))}" for b in bad) + ".")
+
+
+_SUPERSCRIPT = str.maketrans("0123456789", "⁰¹²³⁴⁵⁶⁷⁸⁹")
+_NAMES = (("sqrt(97)", "√97"), ("theta", "θ"), ("lam", "λ"), ("ell", "ℓ"), ("mu", "μ"), ("pi", "π"),
+          ("L_m", "L₋₁"), ("L_0", "L₀"), ("L_p", "L₁"))
+
+
+def _sx(expr: Any) -> str:
+    """A SymPy expression as text in the page's notation (``2*lam**3`` → ``2λ³``); for values the model
+    computed (its closed forms, roots), not for typed-in formulas."""
+    import sympy as sp
+
+    text = sp.sstr(expr)
+    text = re.sub(r"\*\*(\d+)", lambda m: m.group(1).translate(_SUPERSCRIPT), text)
+    for a, b in _NAMES:
+        text = text.replace(a, b)
+    return text.replace("*", "").replace("-", "−")
+
+
+def _sym_h45(ctx: _Context, k: int) -> tuple[bool | None, str]:
+    """h4, h5: linearised law printed − model cancels to 0; exact law: x as printed, y and θ those of the free
+    law."""
+    why = _undecided(ctx, "lin")
+    if why:
+        return None, why
+    printed = printed_sympy()["h"][k]
+    lin = ctx.form("lin")[0].column(k)
+    ok = _zero(lin - printed)
+    if ok:
+        text = f"Exact (SymPy; {SYMBOLIC_METHOD}): printed − model cancels to 0 in every component (linearised law)."
+    else:
+        text = (f"Exact (SymPy; {SYMBOLIC_METHOD}): printed − model does NOT cancel on the linearised law: the "
+                f"model's `{WORDS[k]}` is {_sx(list(lin))}.")
+    why = _undecided(ctx, "exact", "free")
+    if why:
+        return ok, text + " Exact law: " + why
+    ex, fr = ctx.form("exact")[0].column(k), ctx.form("free")[0].column(k)
+    differ = [c for i, c in enumerate(("x", "y", "θ")) if not _zero(ex[i] - printed[i])]
+    as_free = [c for i, c in enumerate(("x", "y", "θ")) if _zero(ex[i] - fr[i])]
+    text += (f" Exact law, symbolically: the components {', '.join(differ) or 'none'} differ from the printed ones "
+             f"(the difference does not cancel)"
+             + (f"; its {', '.join(as_free)} components equal those of the free-space law (no y, no ℓ)"
+                if as_free else "") + ".")
+    return ok, text
+
+
+def _sym_detM(ctx: _Context) -> tuple[bool | None, str]:
+    why = _undecided(ctx, "detM:lin", "detM:exact")
+    if why:
+        return None, why
+    printed = printed_sympy()["det_M"]
+    res = {law: _zero(ctx.form(f"detM:{law}")[0].expr[0] - printed) for law in ("lin", "exact")}
+    ok = all(res.values())
+    if ok:
+        return True, (f"Exact (SymPy; {SYMBOLIC_METHOD}): for symbolic link lengths L₋₁, L₀, L₁ and μ, printed − "
+                      "model det M cancels to 0 on both laws.")
+    bad = [law for law, v in res.items() if not v]
+    return False, (f"Exact (SymPy; {SYMBOLIC_METHOD}): printed − model det M does NOT cancel on the "
+                   + " and ".join(LAW_NAMES[b] for b in bad) + ": the model's det M is "
+                   + "; ".join(_sx(ctx.form(f"detM:{b}")[0].expr[0]) for b in bad) + ".")
+
+
+_DET_MEMO: dict[Any, Any] = {}
+
+
+def _det_of_columns(columns: Sequence[Any]) -> Any:
+    """det[c1 | … | c5] (Berkowitz), memoised on the columns (the printed vectors: one det per process)."""
+    import sympy as sp
+
+    key = tuple(sp.ImmutableMatrix(c) for c in columns)
+    if key not in _DET_MEMO:
+        _DET_MEMO[key] = sp.Matrix.hstack(*columns).det(method="berkowitz")
+    return _DET_MEMO[key]
+
+
+def _sym_D(ctx: _Context) -> tuple[bool | None, str]:
+    """printed D against the model's exact det[h1 … h5]: equal? their ratio; the det of the printed vectors."""
+    import sympy as sp
+
+    why = _undecided(ctx, "lin")
+    if why:
+        return None, why
+    P = printed_sympy()
+    L, lam, y, ell = _symbols("L", "lam", "y", "ell")
+    det = ctx.form("lin")[0].det
+    equal = _zero(P["D"] - det)
+    ratio = sp.factor(sp.cancel(sp.together(P["D"] / det)))
+    minus8 = _zero(ratio + (lam + 2) ** 8)
+    vectors = _zero(_det_of_columns(P["h"]) - det)
+    minus_p = _zero(det + P["p"] / (6 * (lam + 2) ** 18 * ell**4 * y**4))
+    if equal:
+        text = f"Exact (SymPy; {SYMBOLIC_METHOD}): printed D − model det cancels to 0."
+    elif minus8:
+        text = (f"Exact (SymPy; {SYMBOLIC_METHOD}): printed D / model det cancels to −(λ+2)⁸ exactly, for every "
+                f"λ, y, L")
+    else:
+        text = f"Exact (SymPy; {SYMBOLIC_METHOD}): printed D / model det = {_sx(ratio)}"
+    if not equal:
+        text += ("; the model's det is −p/(6(λ+2)¹⁸ℓ⁴y⁴) exactly with the printed p" if minus_p else
+                 "; the model's det is not −p/(6(λ+2)¹⁸ℓ⁴y⁴) with the printed p") + "."
+    text += (" The determinant of the paper's own printed vectors (Berkowitz) equals the model's exactly."
+             if vectors else " The determinant of the printed vectors differs from the model's (exactly).")
+    return equal, text
+
+
+def _p_factors() -> tuple[Any, Any, Any, Any]:
+    """The stated factors of p: f1 = 3(λ+2)³z − L²(λ+1)³w, f2 = 6(3λ³+20λ²+38λ+22)z − L²(2λ+3)(λ+2)²w in
+    the symbols z (for ℓ²y²) and w (for 2+ℓ)."""
+    L, lam, z, w = _symbols("L", "lam", "z", "w")
+    f1 = 3 * (lam + 2) ** 3 * z - L**2 * (lam + 1) ** 3 * w
+    f2 = 6 * (3 * lam**3 + 20 * lam**2 + 38 * lam + 22) * z - L**2 * (2 * lam + 3) * (lam + 2) ** 2 * w
+    return f1, f2, z, w
+
+
+def _sym_p(ctx: _Context) -> dict[str, Any]:
+    """Exact facts about the printed p and the model's det[h1 … h5] (linearised law): the factorisation, one
+    root in z = ℓ²y² per factor for every λ, where the two merge, the certified heights at λ = L = 1.
+
+    Keys: ``text``; ``zeros_every_lam`` (True: p vanishes at some height for every λ > 0, proved; None:
+    undecided); ``heights`` (the certified zeros at λ = L = 1, floats)."""
+    import sympy as sp
+
+    why = _undecided(ctx, "lin")
+    if why:
+        return {"text": why, "zeros_every_lam": None, "heights": []}
+    P = printed_sympy()
+    L, lam, y, ell = _symbols("L", "lam", "y", "ell")
+    f1, f2, z, w = _p_factors()
+    zw = {z: ell**2 * y**2, w: 2 + ell}
+    factored = sp.expand(P["p"] - L**2 * lam**4 * (2 * lam + 3) * (f1 * f2).xreplace(zw)) == 0
+    h4 = ctx.form("lin")[0].column(3)
+    from_model = (_zero(h4[2] - lam * f1.xreplace(zw) / (ell**2 * y**2 * (lam + 2) ** 7))
+                  and _zero(h4[1] - L * lam**2 * f2.xreplace(zw) / (12 * ell**2 * y**2 * (lam + 2) ** 7)))
+    parts = [("Exact (SymPy): the printed p factors as p = L²λ⁴(2λ+3)·f₁·f₂, f₁ = 3(λ+2)³z − L²(λ+1)³(2+ℓ), "
+              "f₂ = 6(3λ³+20λ²+38λ+22)z − L²(2λ+3)(λ+2)²(2+ℓ), z = ℓ²y² (p − L²λ⁴(2λ+3)f₁f₂ expands to 0)")
+             if factored else
+             ("Exact (SymPy): the printed p is NOT L²λ⁴(2λ+3)·(3(λ+2)³z − L²(λ+1)³(2+ℓ))·(6(3λ³+20λ²+38λ+22)z − "
+              "L²(2λ+3)(λ+2)²(2+ℓ)), z = ℓ²y²")]
+    parts.append(f"f₁ and f₂ are the numerators of the θ and y components of the model's h4 ({SYMBOLIC_METHOD}; "
+                 "h4θ − λf₁/(ℓ²y²(λ+2)⁷) and h4y − Lλ²f₂/(12ℓ²y²(λ+2)⁷) cancel to 0), so det[h1 … h5] vanishes "
+                 "exactly where h4θ or h4y does" if from_model else
+                 "f₁, f₂ are NOT (both) the numerators of the θ and y components of the model's h4")
+    # each factor is a·z − b·w with one root z/w = b/a = L²c(λ)
+    cs = []
+    for f in (f1, f2):
+        root = sp.solve(f, z)
+        cs.append(sp.cancel(root[0] / (L**2 * w)) if len(root) == 1 else None)
+    positive = all(c is not None and c.free_symbols <= {lam} and _same_sign(c, [lam]) and c.subs(lam, 1) > 0
+                   for c in cs)
+    # z/(2+ℓ) as a function of y (dℓ/dy = 1/y): its derivative, > 0 for y, ℓ > 0
+    g = ell**2 * y**2 / (2 + ell)
+    growth = sp.factor(sp.diff(g, y) + sp.diff(g, ell) / y)
+    increasing = _same_sign(growth, [y, ell]) and growth.subs({y: 1, ell: 1}) > 0
+    zeros_every_lam = bool(factored and positive and increasing)
+    if zeros_every_lam:
+        parts.append(f"each factor has a single root, z/(2+ℓ) = L²c(λ) with c₁ = {_sx(sp.factor(cs[0]))}, c₂ = "
+                     f"{_sx(sp.factor(cs[1]))}, "
+                     "both > 0 for every λ > 0 (coefficients of one sign), and z/(2+ℓ) = ℓ²y²/(2+ℓ) increases "
+                     f"strictly with y (derivative {_sx(growth)} for dℓ/dy = 1/y) from 0 at y = r/2 to ∞: for "
+                     "EVERY λ > 0 and L > 0 the printed p, hence D, vanishes at one height per factor, so p > 0 "
+                     "fails for every λ")
+        diff_num = sp.fraction(sp.cancel(cs[0] - cs[1]))[0]
+        merge = [r for r in sp.real_roots(sp.Poly(diff_num, lam)) if r > 0]
+        if len(merge) == 1:
+            parts.append(f"the two heights coincide only at λ ≈ {_g(float(merge[0]), 6)} (the positive root of "
+                         f"c₁ − c₂), where p ≥ 0 with a double zero")
+        _, disc = sp.factor_list(sp.expand(_B(lam) ** 2 - 8 * _A(lam) * _C(lam)))
+        if len(disc) == 1 and disc[0][1] == 2 and (_zero(disc[0][0] - diff_num) or _zero(disc[0][0] + diff_num)):
+            parts.append(f"B² − 8AC = ({_sx(disc[0][0])})² exactly: a perfect square, ≥ 0 for every λ, 0 for λ > 0 "
+                         "only there")
+    elif factored:
+        parts.append("the sign of the roots of f₁, f₂ is not decided")
+    locus, why = ctx.form("locus")
+    heights: list[float] = []
+    if locus is None:
+        parts.append(f"the singular heights at λ = L = 1 were not computed ({why})")
+    else:
+        heights = locus.values
+        sols = [sp.factor(s_) for s_ in locus.solutions]
+        named = []  # the locus' solutions, each labelled by the factor whose root it is
+        for s_ in sorted(sols, key=sp.default_sort_key):
+            which = [f"f{'₁₂'[i]}" for i, c in enumerate(cs)
+                     if c is not None and sp.expand(s_ - c.subs({lam: 1, L: 1}) * (2 + ell)) == 0]
+            named.append(f"{_sx(s_)} ({which[0] if which else 'NOT a root of f₁, f₂'})")
+        width = max((float(r.bracket[1] - r.bracket[0]) for r in locus.roots), default=0.0)
+        parts.append("at λ = L = 1 (r = 0.01) closed_form_locus solves det[h1 … h5] = 0 for ℓ²y² symbolically: "
+                     "ℓ²y² = " + " or ".join(named)
+                     + f"; {len(heights)} root(s) in y ∈ [0.05, 5]: " + ", ".join(_g(v, 8) for v in heights)
+                     + (f", each certified by interval arithmetic (a strict sign change of the factor over an "
+                        f"interval of width ≤ {width:.0e})".replace("-", "−") if locus.certified
+                        else ", NOT all certified"))
+    return {"text": "; ".join(parts) + ".", "zeros_every_lam": zeros_every_lam if factored else None,
+            "heights": heights}
+
+
+def _sym_exact_det(ctx: _Context) -> tuple[bool | None, str]:
+    """The exact law's det[h1 … h5] at s⁰: the stated closed form, free of y and ℓ, nonzero for λ, L > 0."""
+    why = _undecided(ctx, "exact")
+    if why:
+        return None, why
+    L, lam, y, ell = _symbols("L", "lam", "y", "ell")
+    det = ctx.form("exact")[0].det
+    stated = -3 * L**2 * lam**4 * (2 * lam + 3) * (3 * lam**3 + 20 * lam**2 + 38 * lam + 22) / (lam + 2) ** 15
+    is_stated = _zero(det - stated)
+    no_y = not (det.free_symbols & {y, ell})
+    nonzero = no_y and _same_sign(det, [L, lam])
+    free, _ = ctx.form("free")
+    as_free = free is not None and _zero(free.det - det)
+    text = ("Exact law, symbolically (SymPy; " + SYMBOLIC_METHOD + "): det[h1 … h5] at (x, y, 0, 0, 0) = "
+            + ("−3L²λ⁴(2λ+3)(3λ³+20λ²+38λ+22)/(λ+2)¹⁵" if is_stated else _sx(det))
+            + (" for every height y (no y, no ℓ)" if no_y else " (it depends on the height)")
+            + (", the same as without a wall" if as_free else "")
+            + ("; its numerator and denominator have coefficients of one sign, so it is nonzero for every "
+               "λ, L > 0: on the exact law h1 … h5 span at every aligned state, there are no singular heights"
+               if nonzero else "; it is not shown to be nonzero for every λ, L > 0") + ".")
+    return bool(nonzero), text
+
+
+def _sym_h3_unequal(ctx: _Context) -> tuple[bool | None, str]:
+    why = _undecided(ctx, "h3u:lin", "h3u:exact", "h3u:free")
+    if why:
+        return None, why
+    printed = printed_sympy()["h3_unequal"]
+    y, ell = _symbols("y", "ell")
+    res = {law: _zero(ctx.form(f"h3u:{law}")[0].column(0) - printed) for law in ("lin", "exact", "free")}
+    no_y = all(not (ctx.form(f"h3u:{law}")[0].expr.free_symbols & {y, ell}) for law in res)
+    if all(res.values()):
+        return True, (f"Exact (SymPy; {SYMBOLIC_METHOD}): for symbolic L₋₁, L₀, L₁, printed − model cancels to 0 "
+                      "in every component on the linearised, exact and free laws"
+                      + ("; no y, no ℓ" if no_y else "") + ".")
+    bad = [law for law, v in res.items() if not v]
+    return False, (f"Exact (SymPy; {SYMBOLIC_METHOD}): printed − model does NOT cancel on the "
+                   + ", ".join(LAW_NAMES[b] for b in bad) + ": the model's h3 is "
+                   + "; ".join(_sx(list(ctx.form(f"h3u:{b}")[0].column(0))) for b in bad) + ".")
+
+
+def _sym_lambda_star(ctx: _Context) -> tuple[bool | None, str]:
+    import sympy as sp
+
+    why = _undecided(ctx, "lin")
+    if why:
+        return None, why
+    lam, = _symbols("lam")
+    h3x = ctx.form("lin")[0].expr[0, 2]
+    num = sp.fraction(sp.factor(sp.diff(h3x, lam)))[0]
+    crit = [r for r in sp.solve(num, lam) if r.is_real and r > 0]
+    ok = len(crit) == 1 and sp.simplify(crit[0] - printed_sympy()["lambda_star"]) == 0
+    return ok, (f"Exact (SymPy; {SYMBOLIC_METHOD}): the derivative of the model's h3ₓ(λ) has numerator "
+                + _sx(num) + ", whose positive roots are " + (", ".join(_sx(c) for c in crit) or "none")
+                + (" = the printed λ*" if ok else " (NOT only the printed λ*)") + ".")
+
+
 # ============================================================================ the claims
 def _claim_h12(ctx: _Context, k: int) -> Claim:
     name = f"h{k + 1}"
@@ -548,7 +1000,8 @@ def _claim_h12(ctx: _Context, k: int) -> Claim:
     e_ref_exact = _rel(model_exact[_index(ctx, sub)], ref_e[k])
     y_dep = max(_rel(model_lin[i], model_lin[j]) for i, j in _same_lam_pairs(ctx))
     at_ref = model_lin[_ref_index(ctx)]
-    agrees = max(e_lin, e_exact) <= TOL
+    exact_ok, exact_text = _sym_field(ctx, k)
+    agrees = max(e_lin, e_exact) <= TOL and exact_ok is not False
     field_name = ("h_m", "h_p")[k]
     paper = ("h1 = h⁽⁻¹⁾(s⁰) = (0, L/(2λ+4), −(3λ+4)/(λ+2)³, 1, 0)" if k == 0
              else "h2 = h⁽¹⁾(s⁰) = (0, −L/(2λ+4), −(3λ+4)/(λ+2)³, 0, 1)")
@@ -559,7 +1012,7 @@ def _claim_h12(ctx: _Context, k: int) -> Claim:
         f"both laws give the same fields). The vector does not depend on y: max relative change between heights "
         f"at equal λ, L is {_err(y_dep)}. Independent check: the printed force and torque densities integrated "
         f"in NumPy (48-node Gauss–Legendre, no CasADi/AD) give the same field to {_err(e_ref)} (linearised law) "
-        f"and {_err(e_ref_exact)} (exact law) on {len(sub)} of the states.")
+        f"and {_err(e_ref_exact)} (exact law) on {len(sub)} of the states. {exact_text}")
     return Claim(name, f"the control field {name} at the aligned configuration (proof of Theorem 1)", paper,
                  f"{_vec(at_ref)} at λ = 1, y = 2, L = 1", agrees, evidence)
 
@@ -593,7 +1046,8 @@ def _claim_h3(ctx: _Context) -> Claim:
     e_ref = _rel(model_lin[_index(ctx, sub)], ref[2])
     ref_e, _ = ctx.reference_aligned(EXACT)
     e_ref_e = _rel(model_exact[_index(ctx, sub)], ref_e[2])
-    agrees = max(e_lin, e_exact) <= TOL and other <= 1e-12
+    exact_ok, exact_text = _sym_field(ctx, 2)
+    agrees = max(e_lin, e_exact) <= TOL and other <= 1e-12 and exact_ok is not False
     evidence = (
         f"The model's bracket `[h_m,h_p]` (automatic differentiation) at s⁰ on {ctx.describe_aligned()}. "
         f"Linearised law: max relative deviation from the printed vector {_err(e_lin)}; exact law {_err(e_exact)}. "
@@ -601,7 +1055,7 @@ def _claim_h3(ctx: _Context) -> Claim:
         f"wall); max relative change with the height at equal λ, L: {_err(y_dep)} (independent of the distance "
         f"from the wall, as Remark 1 says). Independent check: the bracket of the NumPy reference fields by "
         f"complex-step differentiation agrees to {_err(e_ref)} (linearised) and {_err(e_ref_e)} (exact) on "
-        f"{len(sub)} states.")
+        f"{len(sub)} states. {exact_text}")
     at_ref = model_lin[_ref_index(ctx)]
     return Claim("h3", "h3 = [h⁽⁻¹⁾, h⁽¹⁾](s⁰) is a displacement parallel to the wall, independent of y (eq. "
                  "net_displ_x)", "h3 = (Lλ(2λ+3)/(λ+2)⁴, 0, 0, 0, 0)", f"{_vec(at_ref, 6)} at λ = 1, y = 2, L = 1 "
@@ -619,7 +1073,8 @@ def _claim_h45(ctx: _Context, k: int) -> Claim:
     e_ref = _rel(model_lin[_index(ctx, sub)], ref[k])
     ref_e, _ = ctx.reference_aligned(EXACT)
     e_ref_e = _rel(model_exact[_index(ctx, sub)], ref_e[k])
-    agrees = e_lin <= TOL
+    exact_ok, exact_text = _sym_h45(ctx, k)
+    agrees = e_lin <= TOL and exact_ok is not False
     word = WORDS[k]
     paper = ("h4 = [h⁽¹⁾,[h⁽⁻¹⁾,h⁽¹⁾]](s⁰) = (−L²λ(4λ⁴+7λ³−18λ²−52λ−34)/(6(λ+2)⁷ℓy), "
              "Lλ²(ℓ²y²(18λ³+120λ²+228λ+132) − L²(2λ+3)(λ+2)²(2+ℓ))/(12ℓ²y²(λ+2)⁷), "
@@ -632,7 +1087,8 @@ def _claim_h45(ctx: _Context, k: int) -> Claim:
         f"of step 1e-3) agrees to {_err(e_ref)} on {len(sub)} states. On the exact law the depth-3 brackets "
         f"differ from the printed (linearised) ones — the linearisation drops the C'' terms — by "
         f"{_err(e_exact_min)} to {_err(e_exact)} relative (the exact law's reference bracket agrees with the "
-        f"exact model to {_err(e_ref_e)}); the printed formula is a statement about the linearised law only.")
+        f"exact model to {_err(e_ref_e)}); the printed formula is a statement about the linearised law only. "
+        f"{exact_text}")
     at_ref = model_lin[_ref_index(ctx)]
     return Claim(name, f"the depth-3 bracket {name} at the aligned configuration (proof of Theorem 1)", paper,
                  f"{_vec(at_ref)} at λ = 1, y = 2, L = 1 (ℓ = log 400)", agrees, evidence)
@@ -656,17 +1112,20 @@ def _claim_detM(ctx: _Context) -> Claim:
     n = len(errs_lin)
     e_lin, e_exact, e_ref = max(errs_lin), max(errs_exact), max(errs_ref)
     at_ref = np.linalg.det(_model_M(LIN, [0, REF["y"], 0, 0, 0], (1.0, 1.0, 1.0)))
+    exact_ok, exact_text = _sym_detM(ctx)
     evidence = (
         f"det of the model's grand resistance matrix M (the 3×3 block of the integrated densities) at "
         f"(x, y, 0, 0, 0) for {n} cases: lengths (L, λL, L) with λ ∈ {_list(g['lams'])}, L ∈ {_list(g['Ls'])} "
         f"and the unequal triples {', '.join(_vec(t, 3) for t in g['lengths'])}; y ∈ {_list(g['ys'])}; "
         f"μ ∈ {_list(g['mus'])}. Linearised law: max relative deviation from the printed value {_err(e_lin)}; "
         f"exact law {_err(e_exact)} (the same M at this configuration). Independent check: M from the NumPy "
-        f"reference quadrature of the printed densities, det agrees with the model's to {_err(e_ref)}.")
+        f"reference quadrature of the printed densities, det agrees with the model's to {_err(e_ref)}. "
+        f"{exact_text}")
     return Claim("detM", "det M at the flat horizontal configuration (after eq. motion_GRM)",
                  "det M = 8π³μ³(L₋₁+L₀+L₁)⁵/(3ℓ³)",
                  f"{_g(at_ref, 6)} at L = λ = 1, y = 2, μ = 1 (printed formula: "
-                 f"{_g(printed_det_M((1, 1, 1), REF['y']), 6)})", bool(max(e_lin, e_exact) <= TOL), evidence)
+                 f"{_g(printed_det_M((1, 1, 1), REF['y']), 6)})",
+                 bool(max(e_lin, e_exact) <= TOL and exact_ok is not False), evidence)
 
 
 def _claim_D(ctx: _Context) -> Claim:
@@ -683,7 +1142,8 @@ def _claim_D(ctx: _Context) -> Claim:
     e_printed = _relwise(det_model, D_printed)
     det_exact = np.linalg.det(np.moveaxis(ctx.aligned_words(EXACT), 0, 1))
     i = _ref_index(ctx)
-    agrees = e_printed <= 1e-6
+    exact_ok, exact_text = _sym_D(ctx)
+    agrees = e_printed <= 1e-6 and exact_ok is not False
     evidence = (
         f"det[h1 | h2 | h3 | h4 | h5] of the model's brackets at s⁰, linearised law, on {ctx.describe_aligned()}. "
         f"The printed D(λ) differs from it: printed/model = −(λ+2)⁸ to {_err(e_ratio)} relative on every state "
@@ -693,7 +1153,8 @@ def _claim_D(ctx: _Context) -> Claim:
         f"consistent (it is the numerator of the correct determinant). The sign is wrong as well: for p > 0 the "
         f"determinant is negative. Exact law: det[h1 … h5] = {_g(det_exact[i], 5)} at λ = 1, y = 2 (its depth-3 "
         f"brackets differ), relative spread over the heights at λ = 1: "
-        f"{_err(_spread(det_exact, ctx, 1.0))} — essentially independent of y.")
+        f"{_err(_spread(det_exact, ctx, 1.0))} — essentially independent of y (exactly so: see `theorem`). "
+        f"{exact_text}")
     return Claim("D", "the determinant of h1 … h5 at the aligned configuration (proof of Theorem 1)",
                  "D(λ) = p(λ, y)/(6(λ+2)¹⁰ℓ⁴y⁴) with the printed p(λ, y)",
                  f"det = −p/(6(λ+2)¹⁸ℓ⁴y⁴): {_g(det_model[i], 5)} at λ = 1, y = 2, L = 1 (printed D: "
@@ -742,7 +1203,8 @@ def _claim_p_positive(ctx: _Context) -> Claim:
                   f"{_g(b1['roots'][0] / R, 3)}–{_g(b1['roots'][1] / R, 3)}); "
                   + ("such a band for every λ tested" if all_two else "not for every λ tested")
                   if b1 and len(b1["roots"]) == 2 else "no band at λ = 1")
-    agrees = not any(len(b["roots"]) for b in band.values()) and disc.min() < 0
+    exact = _sym_p(ctx)  # exact: p has a zero for every λ > 0 (or undecided)
+    agrees = not any(len(b["roots"]) for b in band.values()) and disc.min() < 0 and exact["zeros_every_lam"] is not True
     lo = min(min(b["roots"]) for b in band.values() if b["roots"]) if any(b["roots"] for b in band.values()) else np.nan
     hi = max(max(b["roots"]) for b in band.values() if b["roots"]) if any(b["roots"] for b in band.values()) else np.nan
     roots_L2 = _det_roots(1.0, L=2.0)
@@ -769,9 +1231,18 @@ def _claim_p_positive(ctx: _Context) -> Claim:
         f"{_err(root_err)} (absolute, in y). Between the roots p < 0; at the roots the depth-3 brackets do not "
         f"span (see `theorem`). The paper's reason — y ≫ r makes ℓ > 0 and the quartic term dominates — does not "
         f"hold: ℓ > 0 only needs y > r/2, and the band lies at y/r ∈ [{_g(lo / R, 3)}, {_g(hi / R, 3)}] over the λ "
-        f"tested for L = 1 and moves with L ({band_L2}), inside the regime where the log law is used. " + exact_text)
+        f"tested for L = 1 and moves with L ({band_L2}), inside the regime where the log law is used. " + exact_text
+        + " " + exact["text"] + _heights_vs_scan(exact["heights"], b1))
     return Claim("p_positive", "p(λ, y) > 0 for y ≫ r, since it is dominated by the term quartic in ℓ (proof of "
                  "Theorem 1)", "p(λ, y) > 0 (hence D ≠ 0 and h1 … h5 span)", model_text, bool(agrees), evidence)
+
+
+def _heights_vs_scan(heights: list[float], b1: dict | None) -> str:
+    """The certified zeros (closed form) against those found numerically on the model, λ = 1."""
+    if not heights or not b1 or len(b1["roots"]) != len(heights):
+        return ""
+    return (f" They equal the zeros found by the numeric scan of the model above to "
+            f"{_err(max(abs(a - c) for a, c in zip(heights, b1['roots'])))} (absolute, in y).")
 
 
 def _claim_theorem(ctx: _Context) -> Claim:
@@ -833,7 +1304,7 @@ def _claim_theorem(ctx: _Context) -> Claim:
         f"{sum(st is not None for st in exact_grid)} of {len(exact_grid)} (degree "
         f"{', '.join(str(k) for k in sorted(set(exact_grid), key=str))}). "
         f"The rank test is numerical (a finite grid, not every λ > 0); `agrees` judges the statement, the flaw "
-        f"of the proof is reported under `p_positive` and `D`.")
+        f"of the proof is reported under `p_positive` and `D`. " + _sym_exact_det(ctx)[1])
     return Claim("theorem", "Theorem 1: for every λ > 0 the system (eq. control_sys) is locally controllable near "
                  "the aligned configuration parallel to the wall (θ, α⁽±¹⁾ ≈ 0)",
                  "locally controllable for every λ > 0; proof: h1 … h5 span since D ≠ 0 (p > 0)",
@@ -862,7 +1333,8 @@ def _claim_h3_unequal(ctx: _Context) -> Claim:
     e_special = max(abs(printed_h3_unequal(1.0, lam, 1.0) / pf.h3_closed_form(lam) - 1) for lam in g["lams"])
     t0 = (0.7, 1.3, 2.0)
     at_ref = lin.evaluate("[h_m,h_p]", [0.0, REF["y"], 0, 0, 0], {"L_m": t0[0], "L_0": t0[1], "L_p": t0[2]})
-    agrees = max(errs.values()) <= TOL and other <= 1e-12
+    exact_ok, exact_text = _sym_h3_unequal(ctx)
+    agrees = max(errs.values()) <= TOL and other <= 1e-12 and exact_ok is not False
     evidence = (
         f"The model's `[h_m,h_p]` at (x, y, 0, 0, 0) for link lengths (L₋₁, L₀, L₁) ∈ "
         f"{', '.join(_vec(t, 3) for t in g['lengths'])} and y ∈ {_list(g['ys'])} ({n} evaluations): max relative "
@@ -870,7 +1342,7 @@ def _claim_h3_unequal(ctx: _Context) -> Claim:
         f"{_err(errs[EXACT])} (exact law), {_err(errs['free'])} (no wall); other components {_err(other)} "
         f"of the x component — parallel to the wall, independent of y and of the lengths' symmetry. Independent "
         f"check: the complex-step bracket of the NumPy reference fields agrees to {_err(e_ref)}; the printed "
-        f"formula reduces to eq. net_displ_x for (L, λL, L) to {_err(e_special)}.")
+        f"formula reduces to eq. net_displ_x for (L, λL, L) to {_err(e_special)}. {exact_text}")
     return Claim("h3_unequal", "for unequal links, h3 at the aligned configuration is parallel to the wall, "
                  "independent of y (Remark 1)",
                  "h3 = (L₀L₁L₋₁(L₁(L₀+L₁) + (L₀+L₁)L₋₁ + L₋₁²)/(L₀+L₁+L₋₁)⁴, 0, 0, 0, 0)",
@@ -893,14 +1365,16 @@ def _claim_lambda_star(ctx: _Context) -> Claim:
     closed = minimize_scalar(lambda lam: -pf.h3_closed_form(lam), bounds=(0.5, 2.0), method="bounded",
                              options={"xatol": 1e-10}).x
     lam_lin = found[(LIN, 2.0)]
+    exact_ok, exact_text = _sym_lambda_star(ctx)
     evidence = (
         f"The maximiser of the model's h3ₓ(λ) = [h_m,h_p]ₓ at (0, y, 0, 0, 0) (bounded scalar minimisation, "
         f"x-tolerance 1e-10, λ ∈ [0.5, 2]) for y ∈ {{0.5, 2, 10}} on the linearised and the exact law: max "
         f"|λ_max − (√97 − 1)/8| = {_err(err)}. Independent check: the maximiser of the printed closed form "
         f"Lλ(2λ+3)/(λ+2)⁴ is {_g(closed, 8)} (its derivative vanishes where 4λ² + λ − 6 = 0). The simulated "
-        f"maximiser (Fig. 4 data) is under `fig4`.")
+        f"maximiser (Fig. 4 data) is under `fig4`. {exact_text}")
     return Claim("lambda_star", "the x displacement h3ₓ(λ) is maximal at λ* = (√97 − 1)/8 ≈ 1.10611",
-                 "λ* = (√97 − 1)/8 ≈ 1.10611", f"{lam_lin:.6f} (linearised law, y = 2)", bool(err <= 1e-6), evidence)
+                 "λ* = (√97 − 1)/8 ≈ 1.10611", f"{lam_lin:.6f} (linearised law, y = 2)",
+                 bool(err <= 1e-6 and exact_ok is not False), evidence)
 
 
 def _tilt_cases(ctx: _Context) -> list[tuple[float, float, float]]:
@@ -1320,8 +1794,14 @@ METHOD = (
     "theory is checked on the linearised law (the law it is stated for) and the numerics on the exact law, each "
     "also on the other law where they differ. The independent check is a second implementation of the printed "
     "densities in NumPy (Gauss–Legendre quadrature, no CasADi or automatic differentiation) with brackets by "
-    "complex-step and finite differences. Defaults: L = 1, r = 0.01, μ = 1; `agrees` says whether the claim "
-    "as printed holds on the model.")
+    "complex-step and finite differences. Closed forms are also compared exactly: "
+    "`liecontrol._symbolic.closed_form` evaluates the model's CasADi algorithm (the AD brackets included) in exact "
+    "rational arithmetic at θ = α = 0, with ℓ = log(2y/r) kept as a symbol and L₋₁ = L₁ = L, L₀ = λL (or "
+    "symbolic lengths), and SymPy cancels its difference with the printed formula (typed in from the same "
+    "expressions as the numeric reference); no SymPy model is written by hand. Each closed form has a budget of "
+    f"{SYMBOLIC_TIMEOUT:g} s; one that is not computed in time is reported as not decided symbolically and the "
+    "numeric verdict stands, a printed formula that differs exactly makes `agrees` false. Defaults: L = 1, "
+    "r = 0.01, μ = 1; `agrees` says whether the claim as printed holds on the model.")
 
 
 def _md(text: Any) -> str:
@@ -1416,6 +1896,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     width = max(len(c.id) for c in claims)
     for c in claims:
         print(f"{c.id.ljust(width)}  {'agrees' if c.agrees else 'DISAGREES'}")
+    times = symbolic_timings()
+    if times:
+        print(f"closed forms ({sum(times.values()):.1f} s): "
+              + ", ".join(f"{name} {t:.2f} s" for name, t in times.items()))
     return 0
 
 

@@ -11,7 +11,10 @@ The closed forms are computed from the model (``liecontrol.closed_form``:
 the CasADi algorithm of the AD brackets evaluated in exact rational
 arithmetic) and compared symbolically: the difference with a printed formula
 simplifies to 0, or the exact discrepancy is pinned down. Simplification
-times are printed (``pytest -s``) and recorded as test properties.
+times are printed (``pytest -s``) and recorded as test properties. The
+closed forms of h1 … h5 of the three laws are the claims table's
+(``swimmers.paper``, memoised per process: the suite computes them once);
+the printed formulas here are typed in separately from ``swimmers.paper``'s.
 """
 
 import time
@@ -24,6 +27,7 @@ from scipy.optimize import brentq
 
 import liecontrol as lc
 from liecontrol._symbolic import SimplificationTimeout, closed_form, closed_form_locus
+from swimmers import paper
 from swimmers.chain import LinkChain
 
 WORDS = ["h_m", "h_p", "[h_m,h_p]", "[h_p,[h_m,h_p]]", "[h_m,[h_m,h_p]]"]  # h1 … h5 of the paper
@@ -82,18 +86,29 @@ def is_zero(expr):
     return sp.cancel(sp.together(expr)) == 0
 
 
+def shared_form(name):
+    """A closed form of the claims table (``swimmers.paper.FORMS``), memoised there for the process, so the suite
+    computes each once (here, when this module runs first). ``"lin"`` is
+    ``closed_form(load_system("purcell-wall-linearized"), WORDS, at=ALIGNED, params=PAPER_LENGTHS, keep=ELL,
+    det=True)``, ``"exact"`` the same for ``"purcell-wall"``, ``"free"`` for ``"purcell-free"`` with
+    ``keep=["y"]`` (``swimmers.paper._compute_form``); the symbols and definitions are checked below."""
+    form, why = paper._Context("quick").form(name)
+    assert form is not None, why
+    return form
+
+
 @pytest.fixture(scope="module")
 def lin_form():
-    system = lc.load_system("purcell-wall-linearized")
-    t0 = time.perf_counter()
-    form = closed_form(system, WORDS, at=ALIGNED, params=PAPER_LENGTHS, keep=ELL, det=True)
-    TIMES["linearized"] = time.perf_counter() - t0
+    form = shared_form("lin")
+    TIMES["linearized"] = form.seconds
     return form
 
 
 @pytest.fixture(scope="module")
 def free_form():
-    return closed_form(lc.load_system("purcell-free"), WORDS, at=ALIGNED, params=PAPER_LENGTHS, keep=["y"], det=True)
+    form = shared_form("free")
+    assert set(form.symbols) == {"L", "lam", "y"} and not form.definitions
+    return form
 
 
 # ----------------------------------------------------------------------- linearised law
@@ -212,9 +227,12 @@ def test_exact_law_closed_forms(free_form, lin_form, record_property):
     """Exact (KBPF) law at θ = α = 0: h1, h2, h3 as for the other laws; h4, h5 have the linearised law's x
     component and the free law's y and θ components; the depth-3 determinant equals the free law's, for every y:
     −3L²λ⁴(2λ+3)(3λ³+20λ²+38λ+22)/(λ+2)¹⁵ ≠ 0 — no singular band, unlike the linearised law."""
-    form = _timed("exact", record_property, system=lc.load_system("purcell-wall"), word=WORDS, at=ALIGNED,
-                  params=PAPER_LENGTHS, keep=ELL, det=True, timeout=60)
+    form = shared_form("exact")
+    TIMES["exact"] = form.seconds
+    record_property("seconds_exact", round(form.seconds, 3))
+    print(f"\nclosed form exact: {form.seconds:.2f} s ({', '.join(f'{k} {v:.2f}' for k, v in form.timings.items())})")
     assert form.exact and form.verified < 1e-12
+    assert set(form.symbols) == {"L", "lam", "y", "ell"} and form.definitions == {ell: sp.log(200 * y)}
     for k in range(3):
         assert is_zero(form.column(k) - lin_form.column(k)), WORDS[k]
     for k in (3, 4):
