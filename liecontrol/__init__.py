@@ -50,7 +50,16 @@ from .report import stroke_report as stroke_report  # noqa: E402
 
 __version__ = "0.1.0"
 
-_SYMBOLIC = ("ClosedForm", "bracket_sympy", "closed_form", "closed_form_locus", "system_to_sympy", "to_sympy")
+_SYMBOLIC = (
+    "ClosedForm",
+    "SimplificationTimeout",
+    "SymbolicError",
+    "bracket_sympy",
+    "closed_form",
+    "closed_form_locus",
+    "system_to_sympy",
+    "to_sympy",
+)
 
 
 def __getattr__(name: str):
@@ -101,8 +110,10 @@ __all__ = [
     "LieControlError",
     "OptionalDependencyError",
     "ParameterError",
+    "SimplificationTimeout",
     "SimulationError",
     "SteeringError",
+    "SymbolicError",
     "SystemDefinitionError",
     "UnknownSystemError",
     "ValidityError",
