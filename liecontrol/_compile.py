@@ -36,27 +36,55 @@ def _cache_dir() -> Path:
     return path
 
 
-def native(fn: ca.Function) -> ca.Function | None:
-    """``fn`` compiled to native code, with its Jacobian (compiled without optimisation, for CasADi's AD).
+OPTIMISE_LIMIT = 10_000
+"""Functions of at most this many instructions are compiled with ``-O2``, larger ones with ``-O0``: the C
+compiler's optimisation time grows much faster than linearly with the size of one generated function (the
+depth-4 brackets of the Purcell swimmer, 75,000 instructions: 4 s at ``-O0``, over 100 s at ``-O1``), while
+``-O0`` code already runs 2-3 times faster than CasADi's virtual machine."""
 
-    Returns an external :class:`casadi.Function` with the same inputs and
-    outputs, or None when no C compiler is available or compilation fails
-    (a warning says why).
+
+def _flag(fn: ca.Function) -> str:
+    return "-O2" if fn.n_instructions() <= OPTIMISE_LIMIT else "-O0"
+
+
+def native(fn: ca.Function, *, jacobian: bool = True) -> ca.Function | None:
+    """``fn`` compiled to native code, optionally with its Jacobian (compiled without optimisation, for CasADi's AD).
+
+    Parameters
+    ----------
+    fn : casadi.Function
+        An SX function.
+    jacobian : bool, default True
+        Also compile ``fn.jacobian()`` into the library (integrators and
+        derivatives of the external function need it; plain evaluation does not).
+
+    Returns
+    -------
+    casadi.Function or None
+        An external function with the same inputs and outputs, or None when no
+        C compiler is available or compilation fails (a warning says why).
     """
     cc = compiler()
     if cc is None:
         return None
     with tempfile.TemporaryDirectory() as tmp:
-        src_f, src_j = Path(tmp, "f.c"), Path(tmp, "j.c")
-        for stem, item in (("f", fn), ("j", fn.jacobian())):
+        parts = [("f", fn, _flag(fn))] + ([("j", fn.jacobian(), "-O0")] if jacobian else [])
+        sources = []
+        for stem, item, flag in parts:
             gen = ca.CodeGenerator(stem, {"with_header": False})
             gen.add(item)
             gen.generate(tmp + os.sep)
-        digest = hashlib.sha256(src_f.read_bytes() + src_j.read_bytes()).hexdigest()[:24]
-        lib = _cache_dir() / f"{fn.name()}_{digest}.so"
+            sources.append((Path(tmp, f"{stem}.c"), flag))
+        digest = hashlib.sha256(b"".join(src.read_bytes() + flag.encode() for src, flag in sources)).hexdigest()[:24]
+        try:
+            lib = _cache_dir() / f"{fn.name()}_{digest}.so"
+        except OSError as exc:
+            warnings.warn(f"no cache directory for native code ({exc}; set LIECONTROL_CACHE to a writable "
+                          "directory); using CasADi's virtual machine", RuntimeWarning, stacklevel=2)
+            return None
         if not lib.exists():
             try:
-                for src, flag in ((src_f, "-O2"), (src_j, "-O0")):
+                for src, flag in sources:
                     subprocess.run(
                         [cc, flag, "-fPIC", "-c", str(src), "-o", str(src.with_suffix(".o"))],
                         check=True,
@@ -64,7 +92,7 @@ def native(fn: ca.Function) -> ca.Function | None:
                     )
                 part = Path(tmp, "lib.so")
                 subprocess.run(
-                    [cc, "-shared", str(src_f.with_suffix(".o")), str(src_j.with_suffix(".o")), "-o", str(part)],
+                    [cc, "-shared", *(str(src.with_suffix(".o")) for src, _ in sources), "-o", str(part)],
                     check=True,
                     capture_output=True,
                 )

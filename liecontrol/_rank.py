@@ -302,6 +302,7 @@ def rank_test(
     params: Mapping[str, float] | None = None,
     tol: float | None = None,
     exact: bool = False,
+    jit: bool = False,
 ) -> RankReport:
     """Chow–Rashevskii rank test of ``system`` at one point.
 
@@ -327,6 +328,13 @@ def rank_test(
     exact : bool, default False
         Decide the rank without a tolerance where possible (see below);
         :attr:`RankReport.decision` says how it was decided.
+    jit : bool, default False
+        Evaluate the brackets with natively compiled code (CasADi's C code
+        generation and the system's C compiler; compiled once per word set
+        and machine, cached on disk in ``$LIECONTROL_CACHE``, default
+        ``~/.cache/liecontrol``). About 3x faster per point for the Purcell
+        swimmer's depth-4 brackets after a one-time compilation of a few
+        seconds. Without a compiler it keeps CasADi's virtual machine.
 
     Returns
     -------
@@ -373,7 +381,9 @@ def rank_test(
     param_values = {nm: float(v) for nm, v in zip(system.param_names, pmat[:, 0])}
     if not isinstance(exact, (bool, np.bool_)):
         raise InvalidInputError(f"`exact` must be True or False, got {exact!r}")
-    report = _numeric_rank_test(system, point, param_values, top, adaptive, tol)
+    if not isinstance(jit, (bool, np.bool_)):
+        raise InvalidInputError(f"`jit` must be True or False, got {jit!r}")
+    report = _numeric_rank_test(system, point, param_values, top, adaptive, tol, bool(jit))
     if exact:
         report = _exact_rank_test(system, report, point, param_values, top, adaptive, tol)
     return report
@@ -480,6 +490,7 @@ def _numeric_rank_test(
     top: int,
     adaptive: bool,
     tol: float,
+    jit: bool = False,
 ) -> RankReport:
     """The floating-point rank test (see :func:`rank_test`).
 
@@ -495,7 +506,7 @@ def _numeric_rank_test(
 
     first = top if not adaptive else plan.first
     block = plan.cumulative[first - 1]
-    all_values = system._values(block, pts, pmat)[0].T if block else np.zeros((0, n))  # (K, n)
+    all_values = system._values(block, pts, pmat, jit)[0].T if block else np.zeros((0, n))  # (K, n)
 
     basis = np.zeros((n, 0))
     spanning: list[str] = []
@@ -512,7 +523,7 @@ def _numeric_rank_test(
             if k <= first:
                 vals = all_values[plan.bounds[k - 1]: plan.bounds[k]]
             else:
-                vals = system._values(level, pts, pmat)[0].T
+                vals = system._values(level, pts, pmat, jit)[0].T
             chunks.append(vals)
             scale = max(scale, float(np.sqrt(np.einsum("kn,kn->k", vals, vals)).max()))
             basis, chosen, kept, rejected = pivot(basis, list(level), vals, scale, tol)

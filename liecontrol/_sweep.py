@@ -30,7 +30,7 @@ from . import _system
 from ._bases import hall_basis
 from ._checks import positive_int, unit_interval
 from ._errors import InvalidInputError, LieControlError, ParameterError, ValidityError
-from ._rank import CLOSE_FACTOR, DEFAULT_TOL
+from ._rank import _plan, CLOSE_FACTOR, DEFAULT_TOL
 from ._simulate import WATCH_POINTS, SimulationError, _simulator, simulate
 from ._stroke import Stroke
 from ._system import DriftlessSystem, _rebuild_system
@@ -230,7 +230,7 @@ def _local_copy(system: DriftlessSystem) -> DriftlessSystem:
 
 
 def _evaluate_masked(
-    system: DriftlessSystem, key: tuple[str, ...], pts: np.ndarray, pmat: np.ndarray
+    system: DriftlessSystem, key: tuple[str, ...], pts: np.ndarray, pmat: np.ndarray, jit: bool = False
 ) -> tuple[np.ndarray, np.ndarray]:
     """Values ``(N, K, n)`` of the canonical words ``key`` at ``pts`` and a mask ``(N,)`` of valid points.
 
@@ -240,7 +240,7 @@ def _evaluate_masked(
     """
     npts, n, k = pts.shape[0], system.dimension, len(key)
     with _system.SYMBOLIC_LOCK:  # building functions is symbolic work; evaluating them is not
-        fn = system._function(key) if npts == 1 else system._mapped(key, npts)
+        fn = system._compiled(key, jit) if npts == 1 else system._mapped(key, npts, jit)
     values, validity = fn(pts.T, pmat)
     values = np.asarray(values).reshape(n, k, npts, order="F").transpose(2, 1, 0)  # (N, K, n)
     validity = np.asarray(validity).reshape(-1, npts)
@@ -268,16 +268,22 @@ def _residuals(u: np.ndarray, basis: np.ndarray) -> np.ndarray:
 
 
 def _rank_chunk(
-    system: DriftlessSystem, pts: np.ndarray, pmat: np.ndarray, top: int, adaptive: bool, tol: float
+    system: DriftlessSystem, pts: np.ndarray, pmat: np.ndarray, top: int, adaptive: bool, tol: float,
+    jit: bool = False,
 ) -> dict[str, np.ndarray]:
     """The rank test of :func:`rank_test` at every point of ``pts`` (N, n), vectorised over the points.
 
-    Depth by depth, the Hall words of that depth are evaluated at every point
-    still in play in one call; the greedy pivoted Gram–Schmidt rule then runs
+    The words every point needs (all of them for a fixed depth; up to the
+    lowest depth where rank ``n`` is possible when adaptive) are evaluated at
+    every point in one call; deeper levels, at the points still in play, one
+    call per depth. The greedy pivoted Gram–Schmidt rule runs depth by depth
     on all points at once (a loop over candidates, not over points).
     """
     npts, n = pts.shape
-    levels = _levels(system, top)
+    plan = _plan(system, top)
+    levels = list(plan.levels)
+    first = top if not adaptive else plan.first
+    block: np.ndarray | None = None
     valid = np.ones(npts, bool)
     basis = np.zeros((npts, n, n))
     span = np.zeros((npts, n, n))  # normalised spanning columns, in the order they entered
@@ -296,9 +302,20 @@ def _rank_chunk(
         reached[idx] = k
         level = levels[k - 1]
         if level:
-            vals, ok = _evaluate_masked(system, level, pts[idx], pmat[:, idx])
-            valid[idx[~ok]] = False
-            idx, vals = idx[ok], vals[ok]
+            if k <= first:
+                if block is None:  # every valid point is still in play up to `first`
+                    block, ok = _evaluate_masked(system, plan.cumulative[first - 1], pts[idx], pmat[:, idx], jit)
+                    valid[idx[~ok]] = False
+                    block = np.where(ok[:, None, None], block, 0.0)
+                    full = np.zeros((npts, *block.shape[1:]))
+                    full[idx] = block
+                    block = full
+                    idx = idx[ok]
+                vals = block[idx, plan.bounds[k - 1]: plan.bounds[k]]
+            else:
+                vals, ok = _evaluate_masked(system, level, pts[idx], pmat[:, idx], jit)
+                valid[idx[~ok]] = False
+                idx, vals = idx[ok], vals[ok]
             B, r, S, Sn = basis[idx], rank[idx], span[idx], span_norms[idx]
             sc, rej, kmin = scale[idx], rejected[idx], kept_min[idx]
             norms = np.linalg.norm(vals, axis=2)  # (M, K)
@@ -374,10 +391,10 @@ def _rank_chunk(
 # ============================================================================ strokes
 
 
-def _prepare_simulation(system: DriftlessSystem, n_segments: int, npts: int) -> None:
+def _prepare_simulation(system: DriftlessSystem, n_segments: int, npts: int, jit: bool = False) -> None:
     """Build (under the symbolic lock) every function :func:`simulate` will use for this batch."""
     with _system.SYMBOLIC_LOCK:
-        sim = _simulator(system, _RTOL, _ATOL, WATCH_POINTS)
+        sim = _simulator(system, _RTOL, _ATOL, WATCH_POINTS, jit)
         sim.stroke_function(n_segments, npts)
         system._function(system.field_names)
         if npts > 1:
@@ -385,7 +402,7 @@ def _prepare_simulation(system: DriftlessSystem, n_segments: int, npts: int) -> 
 
 
 def _simulate_masked(
-    system: DriftlessSystem, strokes: list[Stroke], pts: np.ndarray, pmat: np.ndarray
+    system: DriftlessSystem, strokes: list[Stroke], pts: np.ndarray, pmat: np.ndarray, jit: bool = False
 ) -> tuple[np.ndarray, np.ndarray]:
     """End states ``(N, n)`` of one batched simulation and a mask of the runs that stayed valid.
 
@@ -400,7 +417,7 @@ def _simulate_masked(
     def run(idx: np.ndarray) -> None:
         if idx.size == 0:
             return
-        _prepare_simulation(system, strokes[idx[0]].n_segments, idx.size)
+        _prepare_simulation(system, strokes[idx[0]].n_segments, idx.size, jit)
         try:
             res = simulate(
                 system,
@@ -409,6 +426,7 @@ def _simulate_masked(
                 params={nm: pmat[j, idx] for j, nm in enumerate(system.param_names)},
                 rtol=_RTOL,
                 atol=_ATOL,
+                jit=jit,
             )
         except (ValidityError, SimulationError):
             if idx.size == 1:
@@ -427,7 +445,8 @@ def _simulate_masked(
 
 
 def _stroke_chunk(
-    system: DriftlessSystem, pts: np.ndarray, pmat: np.ndarray, strokes: tuple[Stroke, ...], index: np.ndarray
+    system: DriftlessSystem, pts: np.ndarray, pmat: np.ndarray, strokes: tuple[Stroke, ...], index: np.ndarray,
+    jit: bool = False,
 ) -> dict[str, np.ndarray]:
     """Simulated displacement of stroke ``strokes[index[i]]`` from ``pts[i]``, batched per segment count."""
     npts, n = pts.shape
@@ -437,7 +456,7 @@ def _stroke_chunk(
     counts = np.array([s.n_segments for s in per_point])
     for k in np.unique(counts):
         sel = np.flatnonzero(counts == k)
-        f, ok = _simulate_masked(system, [per_point[i] for i in sel], pts[sel], pmat[:, sel])
+        f, ok = _simulate_masked(system, [per_point[i] for i in sel], pts[sel], pmat[:, sel], jit)
         final[sel], valid[sel] = f, ok
     out: dict[str, np.ndarray] = {}
     delta = final - pts
@@ -464,6 +483,7 @@ class _Task:
     tol: float = DEFAULT_TOL
     strokes: tuple[Stroke, ...] = ()
     stroke_index: np.ndarray | None = None
+    jit: bool = False
 
 
 def _run_task_on_executor(task: _Task) -> dict[str, np.ndarray]:
@@ -476,9 +496,9 @@ def _run_task(task: _Task) -> dict[str, np.ndarray]:
     """Compute one chunk on this thread's own copy of the system."""
     system = _local_copy(task.system)
     if task.kind == "rank":
-        return _rank_chunk(system, task.points, task.pmat, task.top, task.adaptive, task.tol)
+        return _rank_chunk(system, task.points, task.pmat, task.top, task.adaptive, task.tol, task.jit)
     assert task.stroke_index is not None
-    return _stroke_chunk(system, task.points, task.pmat, task.strokes, task.stroke_index)
+    return _stroke_chunk(system, task.points, task.pmat, task.strokes, task.stroke_index, task.jit)
 
 
 def _progress_disable(progress: Any) -> bool | None:
@@ -932,6 +952,7 @@ def sweep(
     executor: Executor | str | None = "auto",
     chunk_size: int | None = None,
     progress: bool | None = None,
+    jit: bool = False,
 ) -> SweepResult:
     """Rank tests or stroke displacements at every point of a grid.
 
@@ -973,6 +994,10 @@ def sweep(
     progress : bool, optional
         A progress bar (tqdm, on stderr) over the chunks: shown when True,
         hidden when False, and when None only if stderr is a terminal.
+    jit : bool, default False
+        Natively compiled brackets or right-hand side (see :func:`rank_test`
+        and :func:`simulate`); the results agree with the virtual machine's
+        to rounding.
 
     Returns
     -------
@@ -1019,6 +1044,9 @@ def sweep(
         raise InvalidInputError(
             f"`stroke` must be a Stroke or a callable stroke(**keywords) -> Stroke, got {type(stroke).__name__}"
         )
+    if not isinstance(jit, (bool, np.bool_)):
+        raise InvalidInputError(f"`jit` must be True or False, got {jit!r}")
+    jit = bool(jit)
     builder = stroke if stroke is not None and not isinstance(stroke, Stroke) else None
     grid = _parse_grid(system, over, at, params, stroke=builder)
     own_pool = None
@@ -1048,7 +1076,7 @@ def sweep(
         else:
             top, adaptive = positive_int(max_depth, "max_depth"), True
         attrs.update(tol=tol_v, depth=depth, max_depth=top if adaptive else None)
-        tasks = [_Task(system, "rank", grid.points[s], grid.pmat[:, s], top, adaptive, tol_v) for s in slices]
+        tasks = [_Task(system, "rank", grid.points[s], grid.pmat[:, s], top, adaptive, tol_v, jit=jit) for s in slices]
     else:
         if depth is not None or tol is not None:
             raise InvalidInputError(
@@ -1063,7 +1091,7 @@ def sweep(
             used, inverse = np.unique(local, return_inverse=True)
             tasks.append(
                 _Task(system, "stroke", grid.points[s], grid.pmat[:, s], strokes=tuple(strokes[i] for i in used),
-                      stroke_index=inverse.astype(np.int64))
+                      stroke_index=inverse.astype(np.int64), jit=jit)
             )
 
     try:

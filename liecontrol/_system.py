@@ -522,24 +522,37 @@ class DriftlessSystem:
             )
         return cache[key]
 
-    def _single(self, key: tuple[str, ...]) -> _BufferedCall:
+    def _native(self, key: tuple[str, ...]) -> ca.Function:
+        """The function of ``key`` compiled to native code (cached; CasADi's virtual machine without a compiler)."""
+        cache = self._cache.natives
+        if key not in cache:
+            from ._compile import native
+
+            with SYMBOLIC_LOCK:
+                cache[key] = native(self._function(key), jacobian=False) or self._function(key)
+        return cache[key]
+
+    def _compiled(self, key: tuple[str, ...], jit: bool) -> ca.Function:
+        return self._native(key) if jit else self._function(key)
+
+    def _single(self, key: tuple[str, ...], jit: bool = False) -> _BufferedCall:
         """A copy-free caller of the compiled function of ``key`` at one point, private to the calling thread."""
         local = self._cache.single
         calls = getattr(local, "calls", None)
         if calls is None:
             calls = local.calls = {}
-        call = calls.get(key)
+        call = calls.get((key, jit))
         if call is None:
-            call = calls[key] = _BufferedCall(self._function(key))
+            call = calls[(key, jit)] = _BufferedCall(self._compiled(key, jit))
         return call
 
-    def _mapped(self, key: tuple[str, ...], n: int) -> ca.Function:
+    def _mapped(self, key: tuple[str, ...], n: int, jit: bool = False) -> ca.Function:
         maps = self._cache.maps
-        mkey = (key, n, map_threads())
+        mkey = (key, n, map_threads(), jit)
         if mkey in maps:
             maps.move_to_end(mkey)
             return maps[mkey]
-        fn = map_function(self._function(key), n)
+        fn = map_function(self._compiled(key, jit), n)
         maps[mkey] = fn
         if len(maps) > _MAP_CACHE_SIZE:
             maps.popitem(last=False)
@@ -657,16 +670,19 @@ class DriftlessSystem:
             single = False
         return self._values(key, pts, pmat), single
 
-    def _values(self, key: tuple[str, ...], pts: np.ndarray, pmat: np.ndarray) -> np.ndarray:
-        """Values ``(N, n, K)`` of canonical words at checked points ``(N, n)`` and parameters ``(p, 1 or N)``."""
+    def _values(self, key: tuple[str, ...], pts: np.ndarray, pmat: np.ndarray, jit: bool = False) -> np.ndarray:
+        """Values ``(N, n, K)`` of canonical words at checked points ``(N, n)`` and parameters ``(p, 1 or N)``.
+
+        ``jit``: evaluate the natively compiled function (see :meth:`_native`).
+        """
         npts = pts.shape[0]
         k = len(key)
         if npts == 1:
-            values, validity = self._single(key)(pts[0], pmat[:, 0])
+            values, validity = self._single(key, jit)(pts[0], pmat[:, 0])
             values = values.reshape(1, self.dimension, k, order="F")
             validity = validity.reshape(1, -1)
         else:
-            values, validity = self._mapped(key, npts)(pts.T, np.broadcast_to(pmat, (pmat.shape[0], npts)))
+            values, validity = self._mapped(key, npts, jit)(pts.T, np.broadcast_to(pmat, (pmat.shape[0], npts)))
             # map concatenates the (n, K) blocks of the points horizontally
             values = np.asarray(values).reshape(self.dimension, k, npts, order="F").transpose(2, 0, 1)
             validity = np.asarray(validity).T
@@ -843,7 +859,8 @@ class _Cache:
         self.single = threading.local()
         self.brackets: dict[Tree, ca.SX] = {}
         self.functions: dict[tuple[str, ...], ca.Function] = {}
-        self.maps: OrderedDict[tuple[tuple[str, ...], int, int], ca.Function] = OrderedDict()
+        self.maps: OrderedDict[tuple[tuple[str, ...], int, int, bool], ca.Function] = OrderedDict()
+        self.natives: dict[tuple[str, ...], ca.Function] = {}
         self.canonical: dict[tuple, tuple[str, ...]] = {}
 
 

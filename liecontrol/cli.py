@@ -190,6 +190,11 @@ def _closed_form_options(p: argparse.ArgumentParser, *, expressions: bool) -> No
                         "DEFAULT_TIMEOUT; 0: no limit)")
 
 
+def _jit(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--jit", action="store_true",
+                   help="natively compiled code (C compiler; compiled once per model and machine, cached)")
+
+
 def _flags(p: argparse.ArgumentParser) -> None:
     """``--quiet`` and ``--debug`` also after the subcommand."""
     p.add_argument("--quiet", action="store_true", default=argparse.SUPPRESS, help="no progress bars")
@@ -207,6 +212,7 @@ def _build_parser() -> argparse.ArgumentParser:
 
     rank = sub.add_parser("rank", help="Chow–Rashevskii rank test of a system at a point")
     _common(rank, formats=("text", "markdown", "html", "json"))
+    _jit(rank)
     rank.add_argument("--depth", type=int, help="evaluate exactly the brackets up to this length")
     rank.add_argument("--max-depth", type=int, default=6, help="largest length tried without --depth (default 6)")
     rank.add_argument("--tol", type=float, help="relative rank tolerance (default 1e-8)")
@@ -251,17 +257,20 @@ def _build_parser() -> argparse.ArgumentParser:
 
     sy = sub.add_parser("synthesize", help="a closed stroke moving the state in a direction")
     _common(sy)
+    _jit(sy)
     sy.add_argument("--direction", required=True, metavar="v1,v2,...", help="tangent vector (n numbers)")
     sy.add_argument("--size", type=float, default=1e-3, help="displacement size (default 1e-3)")
     sy.add_argument("--no-refine", action="store_true", help="skip the Newton refinement")
 
     se = sub.add_parser("steer", help="reach a target state by repeated synthesis")
     _common(se)
+    _jit(se)
     se.add_argument("--to", action="append", required=True, metavar="y=2.5", help="target coordinates (others: start)")
     se.add_argument("--max-step", type=float, default=0.05, help="largest step (default 0.05)")
 
     sw = sub.add_parser("sweep", help="rank-test map or stroke displacements over a grid")
     _common(sw, formats=("text", "json", "csv"))
+    _jit(sw)
     sw.add_argument("--vary", action="append", required=True, metavar="NAME=START:STOP[:N]", help="an axis (repeatable)")
     sw.add_argument("--depth", type=int, help="bracket depth (default: raise until full rank)")
     sw.add_argument("--word", metavar="WORD", help="sweep the displacement of this commutator stroke instead")
@@ -304,7 +313,8 @@ def _cmd_rank(args: argparse.Namespace) -> None:
     if args.closed_form:
         keep, named = _keep_items(args.keep, system, args.system, None, {})
         closed = {"keep": [*keep, named] if named else keep, "timeout": _timeout(args)}
-    report = rank_test(system, point, depth=args.depth, max_depth=args.max_depth, tol=args.tol, exact=args.exact)
+    report = rank_test(system, point, depth=args.depth, max_depth=args.max_depth, tol=args.tol, exact=args.exact,
+                       jit=args.jit)
     try:
         from .report import rank_report
     except ImportError:  # the plain formats need no report package
@@ -585,7 +595,7 @@ def _cmd_synthesize(args: argparse.Namespace) -> None:
 
     system, point = _system_and_point(args)
     direction = _vector(args.direction, "--direction")
-    res = synthesize(system, point, direction, args.size, refine=not args.no_refine)
+    res = synthesize(system, point, direction, args.size, refine=not args.no_refine, jit=args.jit)
     if args.format == "json":
         payload = {
             "system": system.name,
@@ -623,7 +633,7 @@ def _cmd_steer(args: argparse.Namespace) -> None:
 
     system, start = _system_and_point(args)
     goal = system._point_from_mapping(_assignments(args.to, "--to"), "--to", base=start)
-    res = steer(system, start, goal, max_step=args.max_step, progress=not args.quiet)
+    res = steer(system, start, goal, max_step=args.max_step, progress=not args.quiet, jit=args.jit)
     if args.format == "json":
         payload = {
             "system": system.name,
@@ -670,7 +680,7 @@ def _cmd_sweep(args: argparse.Namespace) -> None:
 
         executor = ProcessPoolExecutor(args.workers)
     try:
-        result = sweep(system, over, at=at, stroke=stroke, depth=args.depth, executor=executor,
+        result = sweep(system, over, at=at, stroke=stroke, depth=args.depth, executor=executor, jit=args.jit,
                        progress=False if args.quiet else None)
     finally:
         if executor not in (None, "auto"):

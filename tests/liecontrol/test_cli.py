@@ -334,3 +334,13 @@ def test_default_timeout_in_the_help_is_the_library_default():
     from liecontrol.cli import _DEFAULT_TIMEOUT_TEXT
 
     assert float(_DEFAULT_TIMEOUT_TEXT) == DEFAULT_TIMEOUT
+
+
+def test_jit_flag_gives_the_same_rank_report(capsys, tmp_path, monkeypatch):
+    monkeypatch.setenv("LIECONTROL_CACHE", str(tmp_path))
+    code, plain, err = run(capsys, "rank", "martinet", "--at", "y=0.5", "--format", "json")
+    assert code == 0, err
+    code, native, err = run(capsys, "rank", "martinet", "--at", "y=0.5", "--format", "json", "--jit")
+    assert code == 0, err
+    a, b = json.loads(plain), json.loads(native)
+    assert a["growth_vector"] == b["growth_vector"] == [2, 3] and a["spanning"] == b["spanning"]

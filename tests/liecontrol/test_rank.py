@@ -162,3 +162,22 @@ def test_bad_input(kwargs, match):
 def test_system_must_be_a_driftless_system():
     with pytest.raises(InvalidInputError, match="DriftlessSystem"):
         rank_test("heisenberg")
+
+
+@pytest.mark.skipif(__import__("liecontrol._compile", fromlist=["compiler"]).compiler() is None,
+                    reason="no C compiler")
+def test_jit_rank_test_equals_the_virtual_machine(tmp_path, monkeypatch):
+    """Natively compiled brackets give the virtual machine's values (same algorithm, rounding only)."""
+    monkeypatch.setenv("LIECONTROL_CACHE", str(tmp_path))
+    m = lc.load_system("martinet")
+    for y in (0.0, 0.3, -1.2):
+        vm = lc.rank_test(m, {"y": y}, depth=3)
+        nat = lc.rank_test(m, {"y": y}, depth=3, jit=True)
+        assert nat.growth_vector == vm.growth_vector and nat.spanning == vm.spanning
+        np.testing.assert_allclose(nat.word_values, vm.word_values, rtol=1e-13, atol=1e-15)
+    assert any(p.suffix == ".so" for p in tmp_path.iterdir())  # compiled and cached on disk
+
+
+def test_jit_must_be_a_bool():
+    with pytest.raises(lc.InvalidInputError, match="`jit` must be True or False"):
+        lc.rank_test(lc.load_system("unicycle"), jit="yes")

@@ -456,3 +456,20 @@ def test_auto_executor_uses_a_process_pool_for_large_grids_with_the_same_result(
         np.testing.assert_array_equal(auto.data[key], serial.data[key])
     with pytest.raises(lc.InvalidInputError, match="'auto' or None"):
         lc.sweep(h, {"x": [0.0, 1.0]}, executor="fast")
+
+
+@pytest.mark.skipif(__import__("liecontrol._compile", fromlist=["compiler"]).compiler() is None,
+                    reason="no C compiler")
+def test_jit_sweep_equals_the_virtual_machine(tmp_path, monkeypatch):
+    """A rank map with natively compiled brackets equals the virtual machine's, fixed and adaptive depth."""
+    monkeypatch.setenv("LIECONTROL_CACHE", str(tmp_path))
+    m = lc.load_system("martinet")
+    over = {"x": np.linspace(-1, 1, 7), "y": np.linspace(-0.5, 0.5, 11)}
+    for depth in (None, 3):
+        vm = lc.sweep(m, over, depth=depth, progress=False, executor=None)
+        nat = lc.sweep(m, over, depth=depth, progress=False, executor=None, jit=True)
+        for key in ("rank", "step", "growth", "valid"):
+            np.testing.assert_array_equal(nat.data[key], vm.data[key])
+        np.testing.assert_allclose(nat.data["min_singular_value"], vm.data["min_singular_value"], rtol=1e-12)
+    with pytest.raises(lc.InvalidInputError, match="`jit` must be True or False"):
+        lc.sweep(m, over, jit=1)
