@@ -708,6 +708,19 @@ class DriftlessSystem:
                 "the model is singular there (e.g. a singular resistance matrix)"
             )
 
+    def closed_form(self, word: Any, **kwargs: Any) -> Any:
+        """The bracket ``word`` at a configuration in exact closed form: :func:`liecontrol.closed_form` for this system.
+
+        ``system.closed_form("[h_m,h_p]", at={...}, keep=[...])`` is
+        ``liecontrol.closed_form(system, "[h_m,h_p]", at={...}, keep=[...])``
+        (keywords ``at``, ``params``, ``keep``, ``simplify``, ``det``,
+        ``verify``, ``timeout``); returns a :class:`liecontrol.ClosedForm`.
+        SymPy is imported on first use.
+        """
+        from ._symbolic import closed_form
+
+        return closed_form(self, word, **kwargs)
+
     def check_validity(self, at: Any, params: Mapping[str, Any] | None = None) -> None:
         """Raise :class:`ValidityError` unless every point of ``at`` satisfies the validity conditions."""
         self._evaluate_key(self.field_names, at, params)

@@ -239,6 +239,9 @@ def test_closed_form_of_the_heisenberg_bracket():
     assert f.verified is not None and f.verified < 1e-14
     assert f.seconds >= 0 and "2" in f.latex("det")
     assert f.latex().startswith("\\left[")
+    # the method form of the issue: system.closed_form(word, at=..., keep=...)
+    m = h.closed_form(["f", "g", "[f,g]"], keep=["x", "y"], det=True)
+    assert m.expr == f.expr and m.det == f.det
 
 
 def test_closed_form_with_trigonometric_atoms_and_new_symbols():
