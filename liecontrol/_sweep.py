@@ -36,13 +36,9 @@ from ._stroke import Stroke
 from ._system import DriftlessSystem, _rebuild_system
 from ._words import parse_word, word_depth
 
-__all__ = ["sweep", "SweepResult", "OptionalDependencyError", "DEFAULT_CHUNK_SIZE", "AUTO_PARALLEL_POINTS"]
+__all__ = ["sweep", "SweepResult", "OptionalDependencyError", "DEFAULT_CHUNK_SIZE"]
 
 DEFAULT_CHUNK_SIZE = 500
-
-AUTO_PARALLEL_POINTS = 5000
-"""Grids at least this large run on a local process pool with ``executor="auto"`` (about 1 s of worker start-up
-is then repaid: a 100 × 100 rank map of the Purcell swimmer takes 1.4 s serially and 0.8 s on two cores)."""
 """Grid points per task when ``chunk_size`` is not given."""
 
 SCHEMA = "liecontrol.sweep/1"
@@ -985,10 +981,12 @@ def sweep(
     executor : concurrent.futures.Executor, "auto" or None, default "auto"
         Where the chunks run: a process pool, a thread pool, a Dask
         ``Client.get_executor()``, … ``None``: in this process, one after the
-        other. ``"auto"``: a local process pool (one worker per core) for
-        grids of at least :data:`AUTO_PARALLEL_POINTS` points and more than
-        one core, else in this process. The results are identical whichever
-        executor runs them.
+        other. ``"auto"``: in this process, each chunk's batch evaluated on
+        CasADi threads, one per CPU (``$LIECONTROL_THREADS`` to choose; a
+        100 × 100 rank map of the Purcell swimmer is then faster than on a
+        process pool, which pays about a second of worker start-up and
+        recompilation). Chunks run by an executor use one thread each. The
+        results are identical whichever executor runs them.
     chunk_size : int, optional
         Grid points per task (default :data:`DEFAULT_CHUNK_SIZE` = 500).
     progress : bool, optional
@@ -1049,16 +1047,10 @@ def sweep(
     jit = bool(jit)
     builder = stroke if stroke is not None and not isinstance(stroke, Stroke) else None
     grid = _parse_grid(system, over, at, params, stroke=builder)
-    own_pool = None
     if isinstance(executor, str):
         if executor != "auto":
             raise InvalidInputError(f"`executor` must be an Executor, 'auto' or None, got {executor!r}")
-        cores = os.cpu_count() or 1
-        executor = None
-        if grid.size >= AUTO_PARALLEL_POINTS and cores > 1:
-            from concurrent.futures import ProcessPoolExecutor
-
-            executor = own_pool = ProcessPoolExecutor(cores)
+        executor = None  # this process; batches run on CasADi threads (see _system.map_threads)
     if executor is not None and not callable(getattr(executor, "submit", None)):
         raise InvalidInputError(
             f"`executor` must be a concurrent.futures.Executor (with submit), got {type(executor).__name__}"
@@ -1094,11 +1086,7 @@ def sweep(
                       stroke_index=inverse.astype(np.int64), jit=jit)
             )
 
-    try:
-        results = _execute(tasks, executor, progress, f"sweep {system.name}")
-    finally:
-        if own_pool is not None:
-            own_pool.shutdown()
+    results = _execute(tasks, executor, progress, f"sweep {system.name}")
     merged = {k: np.concatenate([r[k] for r in results], axis=0) for k in results[0]}
     names = tuple(grid.axes)
     data: dict[str, np.ndarray] = {}

@@ -277,7 +277,7 @@ def _build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--amplitude", type=float, default=0.1, help="commutator amplitude (default 0.1)")
     sw.add_argument("--plot", metavar="FILE.png", help="also save a plot")
     sw.add_argument("--workers", type=int, default=None,
-                    help="processes (default: one per core for grids of 5000 points or more; 0: in this process)")
+                    help="worker processes (default 0: in this process, batches on one CasADi thread per CPU)")
 
     lo = sub.add_parser("singular-locus", help="where the rank at a depth drops, on a 1-D or 2-D slice")
     _common(lo, formats=("text", "json"))

@@ -447,10 +447,12 @@ def test_bad_input_with_strokes(heisenberg, wall):
         sweep("heisenberg", {"x": [0.0]})
 
 
-def test_auto_executor_uses_a_process_pool_for_large_grids_with_the_same_result():
+def test_auto_executor_on_threads_for_large_grids_gives_the_same_result(monkeypatch):
     h = lc.load_system("heisenberg")
-    over = {"x": np.linspace(-1, 1, 80), "y": np.linspace(-1, 1, 80)}  # 6400 points >= AUTO_PARALLEL_POINTS
+    over = {"x": np.linspace(-1, 1, 80), "y": np.linspace(-1, 1, 80)}
+    monkeypatch.setenv("LIECONTROL_THREADS", "2")  # CasADi thread map, whatever the machine
     auto = lc.sweep(h, over, progress=False)
+    monkeypatch.setenv("LIECONTROL_THREADS", "1")
     serial = lc.sweep(h, over, executor=None, progress=False)
     for key in serial.data:
         np.testing.assert_array_equal(auto.data[key], serial.data[key])
