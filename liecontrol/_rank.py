@@ -262,18 +262,21 @@ def pivot(
     if not scale > 0:
         return basis, chosen, kept_min, rejected_max
     cand: list[list[Any]] = []  # [word, residual, norm]
+    full = len(cols) >= n  # the basis spans the space: every residual is zero (to rounding), nothing enters
     for w, v in zip(words, rows):
-        nv = math.sqrt(sum(a * a for a in v))
+        nv = math.sqrt(sum([a * a for a in v]))
+        if nv > tol * scale and full:
+            continue
         if nv > tol * scale:
             u = [a / nv for a in v]
             for q in cols:
-                c = sum(a * b for a, b in zip(u, q))
+                c = sum([a * b for a, b in zip(u, q)])
                 u = [a - c * b for a, b in zip(u, q)]
             cand.append([w, u, nv])
         else:
             rejected_max = max(rejected_max, nv / scale)
     while cand and len(cols) < n:
-        rn = [math.sqrt(sum(a * a for a in c[1])) for c in cand]
+        rn = [math.sqrt(sum([a * a for a in c[1]])) for c in cand]
         best = max(range(len(cand)), key=rn.__getitem__)  # first largest, in the order of the words
         r = rn[best]
         if r <= tol:
@@ -284,10 +287,10 @@ def pivot(
         chosen.append(w)
         kept_min = min(kept_min, nv / scale)
         for c in cand:  # project the remaining candidates off the new direction
-            cc = sum(a * b for a, b in zip(c[1], q))
+            cc = sum([a * b for a, b in zip(c[1], q)])
             c[1] = [a - cc * b for a, b in zip(c[1], q)]
     for c in cand:
-        rejected_max = max(rejected_max, math.sqrt(sum(a * a for a in c[1])))
+        rejected_max = max(rejected_max, math.sqrt(sum([a * a for a in c[1]])))
     if chosen:
         basis = np.array(cols, dtype=float).T.reshape(n, len(cols))
     return basis, chosen, kept_min, rejected_max
