@@ -33,8 +33,6 @@ import argparse
 import contextlib
 import gc
 import inspect
-import os
-import platform
 import signal
 import statistics
 import sys
@@ -42,6 +40,7 @@ import threading
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from types import FrameType
 from typing import Any
 
@@ -49,7 +48,11 @@ import casadi as ca
 import numpy as np
 import sympy as sp
 
-import liecontrol as lc
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import _common as C  # noqa: E402
+from _common import time_once, time_per_call  # noqa: E402,F401  (timing medians shared by the scripts)
+
+import liecontrol as lc  # noqa: E402
 
 FIELD_NAMES: tuple[str, ...] = ("h1", "h2")
 STATE_NAMES: tuple[str, ...] = ("x", "y", "theta", "a1", "a2")
@@ -403,43 +406,6 @@ def sympy_evaluate(
 # --------------------------------------------------------------------------- timing
 
 
-def time_per_call(fn: Callable[[], Any], repeat: int, min_block: float = 0.005) -> float:
-    """Median wall time of one call of ``fn``, in seconds.
-
-    Calls are timed in blocks long enough for the clock (at least
-    ``min_block`` seconds, as ``timeit`` does); the median over ``repeat``
-    blocks, divided by the block size, is returned.
-    """
-    fn()  # warm up
-    number = 1
-    while True:
-        t0 = time.perf_counter()
-        for _ in range(number):
-            fn()
-        elapsed = time.perf_counter() - t0
-        if elapsed >= min_block or number >= 1 << 20:
-            break
-        number *= 2 if elapsed <= 0 else max(2, min(10, int(1.2 * min_block / elapsed) + 1))
-    samples = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        for _ in range(number):
-            fn()
-        samples.append((time.perf_counter() - t0) / number)
-    return statistics.median(samples)
-
-
-def time_once(fn: Callable[[], Any], repeat: int) -> float:
-    """Median wall time of ``repeat`` single calls of ``fn`` (after one warm-up call), seconds."""
-    fn()
-    samples = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        samples.append(time.perf_counter() - t0)
-    return statistics.median(samples)
-
-
 @dataclass
 class Timings:
     """Timings of one method on one word set (seconds)."""
@@ -516,40 +482,40 @@ def max_relative_difference(a: np.ndarray, b: np.ndarray) -> float:
 # --------------------------------------------------------------------------- report
 
 
-def _cpu_model() -> str:
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as fh:
-            for line in fh:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
-
-
 def machine_lines() -> list[str]:
-    """Description of the machine and the library versions."""
-    return [
-        f"machine : {platform.platform()} | {_cpu_model()} | {os.cpu_count()} CPUs",
-        f"python {platform.python_version()} | casadi {ca.__version__} | sympy {sp.__version__} | "
-        f"numpy {np.__version__} | liecontrol {lc.__version__}",
-    ]
+    """Description of the machine and the library versions (shared machine note)."""
+    return C.machine_lines()
 
 
 def _fmt(value: float, scale: float, digits: int = 3) -> str:
     return f"{value * scale:.{digits}g}" if value * scale < 10 ** digits else f"{value * scale:,.0f}"
 
 
-def format_table(columns: Sequence[Timings], ref: Timings, other: Timings) -> str:
-    """Fixed-width table of the timings, with the ratio ``other / ref`` in the last column."""
-    n_points = columns[0].n_points
-    rows: list[tuple[str, Callable[[Timings], float], float]] = [
+def _table_rows(n_points: int) -> list[tuple[str, Callable[[Timings], float], float]]:
+    return [
         ("build: construct + compile [s]", lambda t: t.build, 1.0),
         ("1 point: evaluate(words, x) [us]", lambda t: t.single, 1e6),
         ("1 point: raw compiled call [us]", lambda t: t.single_raw, 1e6),
         (f"{n_points} points: batch total [ms]", lambda t: t.batch, 1e3),
         (f"{n_points} points: per point [us]", lambda t: t.batch / t.n_points, 1e6),
     ]
+
+
+def markdown_table(columns: Sequence[Timings], ref: Timings, other: Timings) -> C.Table:
+    """The table of :func:`format_table` as a :class:`_common.Table` (for run.py's Markdown output)."""
+    heads = [f"{t.label} ({t.n_words} words)" for t in columns]
+    table = C.Table(
+        "Lie brackets of the 5-state swimmer-like system: liecontrol vs SymPy",
+        ["", *heads, f"{other.label.split()[0]} / {ref.label}"],
+    )
+    for name, get, scale in _table_rows(columns[0].n_points):
+        table.add(name, *[_fmt(get(t), scale) for t in columns], f"{get(other) / get(ref):.3g}x")
+    return table
+
+
+def format_table(columns: Sequence[Timings], ref: Timings, other: Timings) -> str:
+    """Fixed-width table of the timings, with the ratio ``other / ref`` in the last column."""
+    rows = _table_rows(columns[0].n_points)
     heads = [f"{t.label} ({t.n_words} words)" for t in columns]
     ratio_head = f"{other.label.split()[0]} / {ref.label}"
     w0 = max(len(r[0]) for r in rows)
@@ -684,6 +650,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         f"total run time      : {elapsed:.1f} s",
     ]
     print("\n".join(notes))
+    table = markdown_table(columns, lie_ref, sym)
+    table.notes.extend(notes[:2] + notes[4:5])
+    C.emit(table, show=False)
+    C.RECORDER.values["brackets"] = {  # ours / peer, same words, for run.py's summary
+        "depth": sym_build.depth,
+        "build_ratio": lie_ref.build / sym.build,
+        "single_ratio": lie_ref.single / sym.single,
+        "batch_ratio": lie_ref.batch / sym.batch,
+    }
     if not (max(rel, rel_ref) < TOLERANCE):
         print(f"ERROR: liecontrol and SymPy disagree (relative difference {max(rel, rel_ref):.3e} >= {TOLERANCE:g})")
         return 1

@@ -26,25 +26,23 @@ and returns 1 only if the two right-hand sides disagree.
 from __future__ import annotations
 
 import argparse
-import os
-import platform
-import statistics
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import casadi as ca
 import numpy as np
-import scipy
 from scipy.integrate import solve_ivp
 
 import liecontrol as lc
 from liecontrol._simulate import WATCH_POINTS, _simulator  # diagnostics only (read-only)
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+import _common as C  # noqa: E402
 import numpy_purcell  # noqa: E402
+from _common import median_min_time, median_time, timed  # noqa: E402  (timing medians shared by the scripts)
 
 SYSTEM = "purcell-wall"
 WORD = "[h_m,h_p]"
@@ -54,6 +52,8 @@ RTOL, ATOL = 1e-10, 1e-12
 REF_RTOL, REF_ATOL = 1e-13, 1e-15
 SWEEP = [(1e-8, 1e-10), (1e-6, 1e-8)]  # looser solve_ivp tolerances, for the equal-accuracy comparison
 GOAL = 20.0
+GOAL_SINGLE = 1e-3  # targets of the performance issue: one stroke <= 1 ms, 1,000 strokes batched <= 0.5 s
+GOAL_BATCH, GOAL_BATCH_STROKES = 0.5, 1000
 RHS_TOLERANCE = 1e-12  # sanity limit on |h_numpy − h_liecontrol|
 
 
@@ -61,43 +61,8 @@ RHS_TOLERANCE = 1e-12  # sanity limit on |h_numpy − h_liecontrol|
 
 
 def machine_lines() -> list[str]:
-    """Platform, CPU and versions."""
-    cpu = platform.processor() or ""
-    try:
-        with open("/proc/cpuinfo") as fh:
-            for line in fh:
-                if line.lower().startswith("model name"):
-                    cpu = line.split(":", 1)[1].strip()
-                    break
-    except OSError:
-        pass
-    load = ", ".join(f"{v:.2f}" for v in os.getloadavg()) if hasattr(os, "getloadavg") else "n/a"
-    return [
-        f"machine : {platform.platform()} | {cpu or 'unknown CPU'} | {os.cpu_count()} CPUs | load avg {load}",
-        f"versions: Python {platform.python_version()} | liecontrol {getattr(lc, '__version__', '?')} | "
-        f"casadi {ca.__version__} | numpy {np.__version__} | scipy {scipy.__version__}",
-    ]
-
-
-def timed(fn: Callable[[], object]) -> tuple[float, object]:
-    t = time.perf_counter()
-    out = fn()
-    return time.perf_counter() - t, out
-
-
-def median_time(fn: Callable[[], object], repeat: int) -> tuple[float, object]:
-    """Median wall time of ``repeat`` calls (the caller warms up), and the last result."""
-    t, _, out = median_min_time(fn, repeat)
-    return t, out
-
-
-def median_min_time(fn: Callable[[], object], repeat: int) -> tuple[float, float, object]:
-    """Median and minimum wall time of ``repeat`` calls, and the last result."""
-    times, out = [], None
-    for _ in range(repeat):
-        dt, out = timed(fn)
-        times.append(dt)
-    return statistics.median(times), min(times), out
+    """Platform, CPU, cores, load average and versions (shared machine note)."""
+    return C.machine_lines()
 
 
 def peer_stroke(stroke: lc.Stroke, x0: np.ndarray, method: str, rtol: float, atol: float) -> tuple[np.ndarray, int]:
@@ -158,6 +123,49 @@ def format_table(rows: list[Row]) -> str:
     return "\n".join([line, fmt(heads), line, *(fmt(c) for c in cells), line])
 
 
+def rows_table(rows: list[Row]) -> C.Table:
+    """The rows of :func:`format_table` as a :class:`_common.Table` (for run.py's Markdown output)."""
+    table = C.Table(f"Strokes of {SYSTEM}: liecontrol.simulate vs scipy solve_ivp (NumPy RHS)",
+                    ["method", "rtol", "time/stroke", "(min)", "peer/lc", "end-state err", "RHS evals"])
+    for r in rows:
+        table.add(
+            r.method + (f" {r.note}" if r.note else ""),
+            f"{r.rtol:.0e}",
+            C.fmt_time(r.time),
+            "-" if r.best is None else C.fmt_time(r.best),
+            f"{r.time / r.base:.2f}x" if r.base else "-",
+            f"{r.error:.1e}",
+            f"{r.nfev:.0f}" if r.nfev is not None else "-",
+        )
+    return table
+
+
+def record(args: argparse.Namespace, rows: list[Row], t_lc: float, t_lc_b: float, peers: dict, loops: dict,
+           lc_loops: dict, t_jit: float | None, t_jb: float | None) -> None:
+    """The Markdown table and the targets of the issue, for run.py (ratios ours / peer)."""
+    table = rows_table(rows)
+    table.notes.append("peer/lc: solve_ivp (or loop) time over liecontrol's, per stroke; > 1: liecontrol is faster")
+    C.emit(table, show=False)
+    same = {m: peers[(m, RTOL, ATOL)][0] for m in ("DOP853", "RK45")}
+    same_loop = {m: loops[(m, RTOL, ATOL)][0] for m in ("DOP853", "RK45")}
+    scale = GOAL_BATCH_STROKES / args.batch
+    for mode, t1, tb, loop_key in (("virtual machine", t_lc, t_lc_b, "virtual machine"),
+                                   ("native (jit)", t_jit, t_jb, "native RHS")):
+        if t1 is None or tb is None:
+            why = "--no-jit" if args.no_jit else "no C compiler"
+            C.record_target(C.Target(f"1 stroke, rtol 1e-10 ({mode})", None, GOAL_SINGLE, note=why))
+            C.record_target(C.Target(f"{GOAL_BATCH_STROKES:,} strokes batched ({mode})", None, GOAL_BATCH,
+                                     note=why))
+            continue
+        C.record_target(C.Target(f"1 stroke, rtol 1e-10 ({mode})", t1, GOAL_SINGLE,
+                                 peers={f"solve_ivp {m}, same rtol": t1 / same[m] for m in same}))
+        C.record_target(C.Target(
+            f"{GOAL_BATCH_STROKES:,} strokes batched ({mode})", tb * GOAL_BATCH_STROKES, GOAL_BATCH,
+            peers={"loop of single simulate": tb / lc_loops[loop_key][0],
+                   **{f"loop of solve_ivp {m}": tb / same_loop[m] for m in same_loop}},
+            extrapolated=scale != 1, note="per-stroke ratios"))
+
+
 # --------------------------------------------------------------------------- main
 
 
@@ -171,6 +179,7 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
         "--repeat", type=int, default=None, help="timed repetitions of one stroke (default 30; --quick: 5)"
     )
     parser.add_argument("--quick", action="store_true", help="small sizes, for a smoke run in ~15 s")
+    parser.add_argument("--no-jit", action="store_true", help="no native right-hand side rows (virtual machine only)")
     args = parser.parse_args(argv)
     q = args.quick
     args.batch = args.batch if args.batch is not None else (100 if q else 1000)
@@ -246,7 +255,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     t_lc_b = t_batch / args.batch
 
     # ---- liecontrol with the natively compiled right-hand side (simulate(..., jit=True)), when a C compiler exists
-    native = lc._compile.compiler() is not None
+    native = lc._compile.compiler() is not None and not args.no_jit
     if native:
         print("[liecontrol] native right-hand side ...", flush=True)
         jsim = lambda: lc.simulate(system, stroke, X0, rtol=RTOL, atol=ATOL, jit=True)  # noqa: E731
@@ -258,6 +267,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         )
         err_jb = err(res_jb.final[subset], refs_subset)
         t_jb /= args.batch
+
+    # ---- liecontrol, the batch as a plain Python loop of single simulate calls (the peer of the batched call)
+    print(f"[liecontrol] Python loop of single simulate calls over {len(subset)} of the {args.batch} strokes ...",
+          flush=True)
+    lc_loops: dict[str, tuple[float, float]] = {}
+    for label, extra in [("virtual machine", {}), *([("native RHS", {"jit": True})] if native else [])]:
+        t, out = timed(lambda e=extra: [lc.simulate(system, strokes[i], X0, rtol=RTOL, atol=ATOL, **e).final
+                                        for i in subset])
+        lc_loops[label] = (t / len(subset), err(np.array(out), refs_subset))
 
     # ---- solve_ivp, one stroke: the stated tolerances and a sweep
     print("[solve_ivp] one stroke ...", flush=True)
@@ -351,6 +369,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             Row("liecontrol native RHS, 1 stroke", RTOL, t_jit, None, err_jit, nfev_lc, best=t_jit_min),
             Row(f"liecontrol native RHS, batched {args.batch}", RTOL, t_jb, None, err_jb, note="(per stroke)"),
         ]
+    for label, (t, e) in lc_loops.items():
+        base = t_lc_b if label == "virtual machine" else t_jb
+        rows.append(Row(f"liecontrol {label}, loop of single calls, {len(subset)} of {args.batch}", RTOL, t, base,
+                        e, note="(per stroke)"))
     for (method, rtol, atol), (t, e, nfev) in peers.items():
         rows.append(Row(f"solve_ivp {method}, 1 stroke", rtol, t, t_lc, e, nfev, best=peer_min[(method, rtol, atol)]))
     for (method, rtol, atol), (t, e, nfev) in loops.items():
@@ -364,9 +386,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         f"          |x_ref| = {np.abs(x_ref).max():.3g}, net displacement |x_ref - x0| = {err(x_ref, X0):.3g}; "
         f"liecontrol at rtol {REF_RTOL:g} vs x_ref: {err_lc_tight:.1e} (cross-check of the reference)\n"
         "ratio   : solve_ivp time / liecontrol time, per stroke: '1 stroke' rows vs liecontrol 1 stroke (warm, "
-        "rtol 1e-10), loop rows vs liecontrol batched; > 1 means liecontrol is faster\n"
+        "rtol 1e-10), loop rows vs liecontrol batched (the loop of single liecontrol calls vs the batched call of "
+        "its mode); > 1 means liecontrol is faster\n"
         "RHS evals: per stroke (liecontrol: CVODES statistics of a replica of its integrator)"
     )
+
+    record(args, rows, t_lc, t_lc_b, peers, loops, lc_loops, t_jit if native else None, t_jb if native else None)
 
     # ---- goal
     def fastest(table: dict, limit: float):
@@ -447,8 +472,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         f"  RHS cost ratio NumPy / CasADi = {t_rhs_np / t_rhs_ca:.1f}x; RHS evals per stroke: liecontrol {nfev_lc}, "
         f"DOP853 {d853[2]}, RK45 {rk45[2]} (the stroke is smooth and slow: explicit RK takes few, large steps)"
     )
-    load = ", ".join(f"{v:.2f}" for v in os.getloadavg()) if hasattr(os, "getloadavg") else "n/a"
-    print(f"total run time: {elapsed:.1f} s (load avg at the end {load} on {os.cpu_count()} CPUs)")
+    print(f"total run time: {elapsed:.1f} s (load avg at the end {C.load_text()})")
     return 0
 
 
