@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -254,17 +254,30 @@ def pivot(
     rejected_max : float
         Largest residual or relative norm of a word not taken (0 if none).
     """
-    # plain Python on lists: for the few short vectors of one depth this is faster than NumPy's per-call cost
     n = basis.shape[0]
     rows = np.asarray(values, dtype=float).reshape(len(words), n).tolist()
-    cols = basis.T.tolist()
+    cols, chosen, kept_min, rejected_max = _pivot_rows(basis.T.tolist(), n, words, rows, _norms(rows), scale, tol)
+    if chosen:
+        basis = np.array(cols, dtype=float).T.reshape(n, len(cols))
+    return basis, chosen, kept_min, rejected_max
+
+
+def _norms(rows: list[list[float]]) -> list[float]:
+    return [math.sqrt(sum([a * a for a in v])) for v in rows]
+
+
+def _pivot_rows(
+    cols: list[list[float]], n: int, words: Sequence[str], rows: list[list[float]], norms: list[float],
+    scale: float, tol: float,
+) -> tuple[list[list[float]], list[str], float, float]:
+    """:func:`pivot` on Python lists (the orthonormal basis as a list of columns, extended in place)."""
+    # plain Python on lists: for the few short vectors of one depth this is faster than NumPy's per-call cost
     rejected_max, kept_min, chosen = 0.0, math.inf, []
     if not scale > 0:
-        return basis, chosen, kept_min, rejected_max
+        return cols, chosen, kept_min, rejected_max
     cand: list[list[Any]] = []  # [word, residual, norm]
     full = len(cols) >= n  # the basis spans the space: every residual is zero (to rounding), nothing enters
-    for w, v in zip(words, rows):
-        nv = math.sqrt(sum([a * a for a in v]))
+    for w, v, nv in zip(words, rows, norms):
         if nv > tol * scale and full:
             continue
         if nv > tol * scale:
@@ -291,9 +304,7 @@ def pivot(
             c[1] = [a - cc * b for a, b in zip(c[1], q)]
     for c in cand:
         rejected_max = max(rejected_max, math.sqrt(sum([a * a for a in c[1]])))
-    if chosen:
-        basis = np.array(cols, dtype=float).T.reshape(n, len(cols))
-    return basis, chosen, kept_min, rejected_max
+    return cols, chosen, kept_min, rejected_max
 
 
 def rank_test(
@@ -511,13 +522,14 @@ def _numeric_rank_test(
     block = plan.cumulative[first - 1]
     all_values = system._values(block, pts, pmat, jit)[0].T if block else np.zeros((0, n))  # (K, n)
 
-    basis = np.zeros((n, 0))
+    cols: list[list[float]] = []  # orthonormal basis of the span, as columns
     spanning: list[str] = []
     growth: list[int] = []
     chunks: list[np.ndarray] = []
+    all_norms: list[float] = []
     scale = 0.0
     rejected_max = 0.0
-    kept_min = np.inf
+    kept_min = math.inf
     reached = 0
     for k in range(1, top + 1):
         level = plan.levels[k - 1]
@@ -528,23 +540,27 @@ def _numeric_rank_test(
             else:
                 vals = system._values(level, pts, pmat, jit)[0].T
             chunks.append(vals)
-            scale = max(scale, float(np.sqrt(np.einsum("kn,kn->k", vals, vals)).max()))
-            basis, chosen, kept, rejected = pivot(basis, list(level), vals, scale, tol)
+            rows = vals.tolist()
+            norms = _norms(rows)
+            all_norms.extend(norms)
+            scale = max(scale, max(norms))
+            cols, chosen, kept, rejected = _pivot_rows(cols, n, level, rows, norms, scale, tol)
             spanning.extend(chosen)
             kept_min, rejected_max = min(kept_min, kept), max(rejected_max, rejected)
-        growth.append(basis.shape[1])
-        if adaptive and basis.shape[1] == n:
+        growth.append(len(cols))
+        if adaptive and len(cols) == n:
             break
+    basis = np.array(cols, dtype=float).T.reshape(n, len(cols))
 
     words = plan.cumulative[reached - 1]
     word_values = np.concatenate(chunks, axis=0) if chunks else np.zeros((0, n))
     position = {w: i for i, w in enumerate(words)}
     span_values = word_values[[position[w] for w in spanning]].reshape(len(spanning), n)
 
-    norms = np.sqrt(np.einsum("kn,kn->k", word_values, word_values))
-    keep = norms > tol * scale if scale > 0 else np.zeros(len(norms), bool)
-    normalised = np.zeros_like(word_values)
-    normalised[keep] = word_values[keep] / norms[keep, None]
+    norms = np.array(all_norms, dtype=float)
+    # columns of norm <= tol·scale are zero: divided by infinity
+    normalised = word_values / np.where(norms > tol * scale, norms, np.inf)[:, None] if scale > 0 \
+        else np.zeros_like(word_values)
     sv_all = np.linalg.svd(normalised.T, compute_uv=False) if len(words) else np.zeros(0)
     sv_span = (np.linalg.svd(normalised[[position[w] for w in spanning]].T, compute_uv=False)
                if spanning else np.zeros(0))

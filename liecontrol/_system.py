@@ -565,7 +565,16 @@ class DriftlessSystem:
         Parameters not in ``params`` take their defaults; a value may be a
         scalar or an array of shape ``(N,)`` for a batch.
         """
-        params = {} if params is None else dict(params)
+        if not params:
+            if params is not None and not isinstance(params, Mapping):
+                raise ParameterError("`params` must be a mapping name -> value")
+            values = tuple(self._param_defaults[p] for p in self._param_names)
+            cached = self.__dict__.get("_default_pmat")  # (values, matrix); copies may change the defaults
+            if cached is None or cached[0] != values:
+                cached = self.__dict__["_default_pmat"] = (values, np.array(values, dtype=float).reshape(-1, 1))
+            mat = cached[1].copy()
+            return (mat if n is None else np.repeat(mat, n, axis=1)), n
+        params = dict(params) if isinstance(params, Mapping) else params
         if not isinstance(params, dict):
             raise ParameterError("`params` must be a mapping name -> value")
         unknown = sorted(set(params) - set(self._param_names))
