@@ -40,6 +40,8 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 BENCH_DIR = Path(__file__).resolve().parent
 ROOT = BENCH_DIR.parent
 
@@ -521,3 +523,19 @@ def ensure_path() -> None:
     """Put ``benchmarks/`` on ``sys.path`` (for sibling imports such as ``numpy_purcell``)."""
     if str(BENCH_DIR) not in sys.path:
         sys.path.insert(0, str(BENCH_DIR))
+
+
+def swimmer_states(n: int, rng: np.random.Generator) -> np.ndarray:
+    """``n`` valid states ``(x, y, theta, alpha_m, alpha_p)`` of the Purcell swimmer, every point well above the wall.
+
+    With unit links the lowest tip is at least 0.4 above the wall (≫ r = 0.01).
+    """
+    return np.column_stack(
+        [
+            rng.uniform(-1, 1, n),
+            rng.uniform(1.5, 3.0, n),
+            rng.uniform(-0.3, 0.3, n),
+            rng.uniform(-0.8, 0.8, n),
+            rng.uniform(-0.8, 0.8, n),
+        ]
+    )

@@ -94,20 +94,6 @@ def kw(mode: str) -> dict[str, Any]:
     return {"jit": True} if mode == NATIVE else {}
 
 
-def random_states(n: int, seed: int = 7) -> np.ndarray:
-    """Valid states of the swimmer, well above the wall."""
-    rng = np.random.default_rng(seed)
-    return np.column_stack(
-        [
-            rng.uniform(-1, 1, n),
-            rng.uniform(1.5, 3.0, n),
-            rng.uniform(-0.3, 0.3, n),
-            rng.uniform(-0.8, 0.8, n),
-            rng.uniform(-0.8, 0.8, n),
-        ]
-    )
-
-
 def grid_axes(size: int) -> dict[str, np.ndarray]:
     """The ``size × size`` map axes."""
     return {name: np.linspace(lo, hi, size) for name, (lo, hi) in AXES.items()}
@@ -183,7 +169,7 @@ def scenario_leak(calls: list[int], depth: int, grid: int, batch: int) -> dict[s
     """RSS (KiB) after the given numbers of repeated calls of each kind, and the cache keys after call 1 and the last."""
     system = lc.load_system(SYSTEM)
     words = lc.hall_basis(list(system.field_names), depth)
-    pts = random_states(1000, seed=11)
+    pts = C.swimmer_states(1000, np.random.default_rng(11))
     stroke = lc.commutator_stroke(system, "[h_m,h_p]", XI)
     strokes = [lc.commutator_stroke(system, "[h_m,h_p]", float(v)) for v in np.linspace(0.01, 0.2, batch)]
     axes = grid_axes(grid)
@@ -218,7 +204,7 @@ def scenario_leak(calls: list[int], depth: int, grid: int, batch: int) -> dict[s
 
 def bench_single(args: argparse.Namespace, system: lc.DriftlessSystem) -> dict[tuple[str, str], float]:
     """Rank test at one point; returns the per-call medians by row key."""
-    pts = random_states(64)
+    pts = C.swimmer_states(64, np.random.default_rng(7))
     words = lc.hall_basis(list(system.field_names), args.depth)
     table = C.Table(
         f"rank test of {SYSTEM} at one point (64 random valid states, cycled)",

@@ -76,19 +76,6 @@ def peer_stroke(stroke: lc.Stroke, x0: np.ndarray, method: str, rtol: float, ato
     return x, nfev
 
 
-def random_states(n: int, rng: np.random.Generator) -> np.ndarray:
-    """Valid states: every point of the swimmer well above the wall (lowest tip ≥ 0.4 ≫ r = 0.01)."""
-    return np.column_stack(
-        [
-            rng.uniform(-1, 1, n),
-            rng.uniform(1.5, 3.0, n),
-            rng.uniform(-0.3, 0.3, n),
-            rng.uniform(-0.8, 0.8, n),
-            rng.uniform(-0.8, 0.8, n),
-        ]
-    )
-
-
 def err(x: np.ndarray, ref: np.ndarray) -> float:
     """Max-abs error of end states (over components and strokes)."""
     return float(np.max(np.abs(np.asarray(x) - np.asarray(ref))))
@@ -212,7 +199,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     # ---- check the NumPy RHS against liecontrol's fields (on a system object of its own)
     check_sys = lc.load_system(SYSTEM)
-    qs = random_states(8, np.random.default_rng(2024))
+    qs = C.swimmer_states(8, np.random.default_rng(2024))
     H_lc = check_sys.evaluate(["h_m", "h_p"], qs)  # (2, N, 5)
     H_np = np.stack([numpy_purcell.fields(q).T for q in qs], axis=1)  # (2, N, 5)
     rhs_diff = err(H_lc, H_np)
