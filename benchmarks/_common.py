@@ -104,6 +104,14 @@ def machine_lines(packages: Sequence[str] = PACKAGES) -> list[str]:
     ]
 
 
+def print_header(title: str) -> None:
+    """Print a script's title, underlined, and the machine note."""
+    print(title)
+    print("=" * len(title))
+    for line in machine_lines():
+        print(line)
+
+
 def machine_info(packages: Sequence[str] = PACKAGES) -> dict[str, Any]:
     """The machine note as a dictionary (for the Markdown output)."""
     return {

@@ -482,11 +482,6 @@ def max_relative_difference(a: np.ndarray, b: np.ndarray) -> float:
 # --------------------------------------------------------------------------- report
 
 
-def machine_lines() -> list[str]:
-    """Description of the machine and the library versions (shared machine note)."""
-    return C.machine_lines()
-
-
 def _fmt(value: float, scale: float, digits: int = 3) -> str:
     return f"{value * scale:.{digits}g}" if value * scale < 10 ** digits else f"{value * scale:,.0f}"
 
@@ -587,10 +582,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     build_repeat = 1 if args.quick else 3
 
     title = "Lie brackets of a 5-state swimmer-like system (3x3 solve in the fields): liecontrol vs SymPy"
-    print(title)
-    print("=" * len(title))
-    for line in machine_lines():
-        print(line)
+    C.print_header(title)
     print(
         f"words   : {len(words)} Hall words of h1, h2 up to depth {args.depth}: {', '.join(words)}\n"
         f"params  : r = {PARAM_DEFAULTS['r']}, L = {PARAM_DEFAULTS['L']} (symbolic in both methods) | "

@@ -585,10 +585,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     NO_JIT = args.no_jit
     t_start = time.perf_counter()
     title = f"Rank tests of {SYSTEM} (exact wall law): single point, maps, build, memory"
-    print(title)
-    print("=" * len(title))
-    for line in C.machine_lines():
-        print(line)
+    C.print_header(title)
     print(
         f"settings: depth {args.depth} | map {args.grid} x {args.grid} | loop {args.loop} | repeat {args.repeat} | "
         f"map repeat {args.map_repeat} | build repeat {args.build_repeat} (budget {args.build_budget:g} s) | "

@@ -256,10 +256,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parse_args(argv)
     t_start = time.perf_counter()
     title = "Scaling of liecontrol with bracket depth and number of links"
-    print(title)
-    print("=" * len(title))
-    for line in C.machine_lines():
-        print(line)
+    C.print_header(title)
     print(f"settings: depths {args.depths} | links {args.links} at depth {args.link_depth} | repeat {args.repeat} | "
           f"budget {args.budget:g} s per case")
     print(flush=True)

@@ -60,11 +60,6 @@ RHS_TOLERANCE = 1e-12  # sanity limit on |h_numpy − h_liecontrol|
 # --------------------------------------------------------------------------- helpers
 
 
-def machine_lines() -> list[str]:
-    """Platform, CPU, cores, load average and versions (shared machine note)."""
-    return C.machine_lines()
-
-
 def peer_stroke(stroke: lc.Stroke, x0: np.ndarray, method: str, rtol: float, atol: float) -> tuple[np.ndarray, int]:
     """The stroke with solve_ivp on the NumPy RHS, one call per segment; end state and RHS evaluations."""
     x, nfev = np.asarray(x0, dtype=float), 0
@@ -186,10 +181,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parse_args(argv)
     t_start = time.perf_counter()
     title = f"Strokes of {SYSTEM}: liecontrol.simulate vs scipy solve_ivp (NumPy RHS)"
-    print(title)
-    print("=" * len(title))
-    for line in machine_lines():
-        print(line)
+    C.print_header(title)
     print(
         f"stroke  : commutator_stroke({WORD!r}, xi) = xi on h_m, xi on h_p, -xi on h_m, -xi on h_p (4 x time 1) | "
         f"x0 = {tuple(X0.tolist())} | xi = {XI} | rtol {RTOL:g}, atol {ATOL:g}\n"

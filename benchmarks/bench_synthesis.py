@@ -154,10 +154,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parse_args(argv)
     t_start = time.perf_counter()
     title = f"Stroke synthesis on {SYSTEM}: liecontrol.synthesize (Newton refinement) vs SciPy least_squares"
-    print(title)
-    print("=" * len(title))
-    for line in C.machine_lines():
-        print(line)
+    C.print_header(title)
     has_jit = C.supports(lc.synthesize, "jit") and C.c_compiler() is not None and not args.no_jit
     modes = [VM, NATIVE] if has_jit else [VM]
     print(f"settings: x0 = {X0} (else the default point) | size {SIZE:g} | tol {TOL:g} | integrator rtol {RTOL:g}, "

@@ -107,10 +107,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     info_start = C.machine_info()
     t_start = time.perf_counter()
     title = f"liecontrol benchmark suite ({'quick smoke run' if args.quick else 'full run'})"
-    print(title)
-    print("=" * len(title))
-    for line in C.machine_lines():
-        print(line)
+    C.print_header(title)
     print(f"scripts : {', '.join(f'bench_{s}.py' for s in scripts)} | C compiler: {C.c_compiler() or 'none'}")
     print(flush=True)
     runs: list[tuple[str, int, float]] = []
