@@ -27,14 +27,12 @@ from typing import Any, TextIO
 import numpy as np
 
 from . import _system
-from ._bases import hall_basis
 from ._checks import positive_int, unit_interval
 from ._errors import InvalidInputError, LieControlError, ParameterError, ValidityError
 from ._rank import _plan, CLOSE_FACTOR, DEFAULT_TOL
 from ._simulate import WATCH_POINTS, SimulationError, _simulator, simulate
 from ._stroke import Stroke
 from ._system import DriftlessSystem, _rebuild_system
-from ._words import parse_word, word_depth
 
 __all__ = ["sweep", "SweepResult", "OptionalDependencyError", "DEFAULT_CHUNK_SIZE"]
 
@@ -247,14 +245,6 @@ def _evaluate_masked(
 
 
 # ============================================================================ rank tests
-
-
-def _levels(system: DriftlessSystem, top: int) -> list[tuple[str, ...]]:
-    """Canonical Hall words of each depth ``1..top``."""
-    by_depth: dict[int, list[str]] = {}
-    for w in hall_basis(list(system.field_names), top):
-        by_depth.setdefault(word_depth(parse_word(w)), []).append(w)
-    return [system.canonical_words(by_depth[k])[0] if by_depth.get(k) else () for k in range(1, top + 1)]
 
 
 def _residuals(u: np.ndarray, basis: np.ndarray) -> np.ndarray:
