@@ -36,7 +36,8 @@ import mpmath
 import numpy as np
 
 from ._symbolic import _algorithm, _iv_precision, _op_name, _run, rational_values, recognise_constant
-from ._system import SYMBOLIC_LOCK, DriftlessSystem
+from ._system import DriftlessSystem
+from ._threads import SYMBOLIC_LOCK
 
 __all__ = ["Decision", "exact_ranks", "certify_minor", "PRECISIONS", "DECISIONS"]
 

@@ -1,20 +1,76 @@
-"""Argument checks shared at the public boundary (each raises InvalidInputError naming the argument)."""
+"""Argument checks at the public boundary: one set, used everywhere.
+
+Each check returns the normalised value or raises
+:class:`~liecontrol.InvalidInputError` (or the subclass given) with a message
+that names the argument and says what is expected, e.g. "`depth` must be an
+integer >= 1, got 0". Public functions call these first and then work on
+checked values only.
+"""
 
 from __future__ import annotations
 
+import math
 import numbers
 from typing import Any
 
 from ._errors import InvalidInputError
+from ._system import DriftlessSystem
 
-__all__ = ["positive_int", "unit_interval"]
+__all__ = [
+    "check_bool",
+    "check_instance",
+    "check_int",
+    "check_positive",
+    "check_system",
+    "positive_int",
+    "unit_interval",
+]
+
+
+def check_instance(value: Any, cls: type | tuple[type, ...], name: str, hint: str = "", error: type = InvalidInputError) -> Any:
+    """``value`` unchanged if it is an instance of ``cls``; else ``error`` naming ``name`` (and ``hint``)."""
+    if not isinstance(value, cls):
+        wanted = cls.__name__ if isinstance(cls, type) else " or ".join(c.__name__ for c in cls)
+        raise error(f"`{name}` must be a {wanted}{hint}, got {type(value).__name__}")
+    return value
+
+
+def check_system(value: Any, name: str = "system", error: type = InvalidInputError) -> DriftlessSystem:
+    """``value`` unchanged if it is a :class:`~liecontrol.DriftlessSystem`; else an error naming ``name``."""
+    return check_instance(value, DriftlessSystem, name, error=error)
+
+
+def check_int(value: Any, name: str, minimum: int | None = None, maximum: int | None = None, error: type = InvalidInputError) -> int:
+    """``value`` as an ``int`` (bools refused) within ``[minimum, maximum]`` where given."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise error(f"`{name}` must be an integer{_range(minimum, maximum)}, got {value!r}")
+    v = int(value)
+    if (minimum is not None and v < minimum) or (maximum is not None and v > maximum):
+        raise error(f"`{name}` must be an integer{_range(minimum, maximum)}, got {value!r}")
+    return v
 
 
 def positive_int(value: Any, name: str) -> int:
     """``value`` as an int ≥ 1 (bools refused)."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 1:
-        raise InvalidInputError(f"`{name}` must be an integer >= 1, got {value!r}")
-    return int(value)
+    return check_int(value, name, minimum=1)
+
+
+def check_positive(value: Any, name: str, hint: str = "", allow_zero: bool = False, error: type = InvalidInputError) -> float:
+    """``value`` as a finite float > 0 (or ≥ 0 with ``allow_zero``); bools refused."""
+    bound = ">= 0" if allow_zero else "> 0"
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise error(f"`{name}` must be a number {bound}{hint}, got {value!r}")
+    v = float(value)
+    if not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
+        raise error(f"`{name}` must be a finite number {bound}{hint}, got {value!r}")
+    return v
+
+
+def check_bool(value: Any, name: str) -> bool:
+    """``value`` if it is a bool (``numpy.bool_`` accepted); else an error naming ``name``."""
+    if isinstance(value, bool) or type(value).__name__ == "bool_":
+        return bool(value)
+    raise InvalidInputError(f"`{name}` must be True or False, got {value!r}")
 
 
 def unit_interval(value: Any, name: str, hint: str = "") -> float:
@@ -26,3 +82,13 @@ def unit_interval(value: Any, name: str, hint: str = "") -> float:
     if not (0.0 < v < 1.0):
         raise InvalidInputError(f"`{name}` must be in (0, 1){hint}, got {value!r}")
     return v
+
+
+def _range(minimum: int | None, maximum: int | None) -> str:
+    if minimum is not None and maximum is not None:
+        return f" in [{minimum}, {maximum}]"
+    if minimum is not None:
+        return f" >= {minimum}"
+    if maximum is not None:
+        return f" <= {maximum}"
+    return ""

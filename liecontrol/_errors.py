@@ -1,9 +1,29 @@
-"""Exceptions raised by liecontrol.
+"""Every public exception of liecontrol, in one place.
 
-Every error that a caller can fix by changing its input derives from
-:class:`InvalidInputError`, itself a :class:`ValueError`, so that ``except
-ValueError`` keeps working and the command-line interface can tell bad input
-(exit code 2) from internal failures (exit code 1).
+The hierarchy, and what the command line does with each:
+
+- :class:`LieControlError` — base of all of them.
+
+  - :class:`InvalidInputError` (also a :class:`ValueError`) — the caller can fix
+    it by changing the input; the message names the argument and the fix. The
+    command line exits with status 2.
+
+    - :class:`SystemDefinitionError`, :class:`WordError`, :class:`ParameterError`,
+      :class:`UnknownSystemError` (also a :class:`LookupError`),
+      :class:`ValidityError` (a state outside the model's validity).
+    - :class:`SymbolicError` — a symbolic computation cannot be done as asked;
+      :class:`UnsupportedOperationError` — an operation without an exact counterpart.
+    - :class:`OptionalDependencyError` (also an :class:`ImportError`) — an optional
+      package is missing; the message names the extra to install (or another
+      output that needs none).
+
+  - :class:`SimplificationTimeout` (also a :class:`TimeoutError`) — a symbolic
+    computation ran out of its time budget. Exit status 1.
+  - :class:`SimulationError`, :class:`SteeringError` (also :class:`RuntimeError`) —
+    a computation failed or did not converge. Exit status 1.
+
+Modules raise these classes only; none defines an exception of its own
+except private, internal signals that never leave their module.
 """
 
 from __future__ import annotations
@@ -16,6 +36,12 @@ __all__ = [
     "ParameterError",
     "UnknownSystemError",
     "ValidityError",
+    "SymbolicError",
+    "UnsupportedOperationError",
+    "OptionalDependencyError",
+    "SimplificationTimeout",
+    "SimulationError",
+    "SteeringError",
 ]
 
 
@@ -45,3 +71,45 @@ class UnknownSystemError(InvalidInputError, LookupError):
 
 class ValidityError(InvalidInputError):
     """A state lies outside the region where the model is valid (a declared validity condition fails)."""
+
+
+class SymbolicError(InvalidInputError):
+    """A symbolic computation cannot be done as asked; the message says why and what to change."""
+
+
+class UnsupportedOperationError(SymbolicError):
+    """The CasADi expression contains an operation that has no SymPy or exact counterpart."""
+
+
+class OptionalDependencyError(InvalidInputError, ImportError):
+    """An optional package needed for the requested output is not installed.
+
+    Parameters
+    ----------
+    message : str
+        What needed the package and what else the caller can do.
+    extra : str, optional
+        The extra of the ``liecontrol`` distribution that installs it (``"plots"``,
+        ``"xarray"``, ``"dask"``, ``"docs"``); named in the message as
+        ``pip install 'liecontrol[extra]'`` when the message does not name it already.
+    """
+
+    def __init__(self, message: str, extra: str | None = None) -> None:
+        self.extra = extra
+        if extra is not None and f"liecontrol[{extra}]" not in message:
+            message = f"{message} (pip install 'liecontrol[{extra}]')"
+        super().__init__(message)
+
+
+class SimplificationTimeout(LieControlError, TimeoutError):
+    """A closed form could not be computed and simplified within the time budget (``timeout``)."""
+
+
+class SimulationError(LieControlError, RuntimeError):
+    """The integrator failed or produced non-finite states."""
+
+
+class SteeringError(LieControlError, RuntimeError):
+    """Steering cannot make progress (singular point, validity boundary, no convergence)."""
+
+

@@ -12,7 +12,7 @@ import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
 from ._bases import hall_basis
-from ._checks import positive_int, unit_interval
+from ._checks import check_system, positive_int, unit_interval
 from ._errors import InvalidInputError, ValidityError
 from ._rank import DEFAULT_TOL, RankReport, rank_test
 from ._sweep import _evaluate_masked, _parse_grid
@@ -301,8 +301,7 @@ def singular_locus(
     finds the points the slice meets. Sampled points outside the model's
     validity are skipped (NaN in ``values``).
     """
-    if not isinstance(system, DriftlessSystem):
-        raise InvalidInputError(f"`system` must be a DriftlessSystem, got {type(system).__name__}")
+    check_system(system)
     grid = _parse_grid(system, over, at, params, max_axes=2)
     k = positive_int(depth, "depth")
     extra = positive_int(extra_depth, "extra_depth")

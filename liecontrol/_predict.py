@@ -24,7 +24,7 @@ def lie_derivative_function(system: DriftlessSystem, order: int) -> tuple[ca.Fun
     first on the coordinate functions ``x``), so ``L_{(a,)} x = g_a`` and
     ``L_{(a, b)} x = Dg_b · g_a``. Cached per system and order.
     """
-    cache = system._cache.__dict__.setdefault("lie_derivatives", {})
+    cache = system.evaluator.memo("lie_derivatives", dict)
     if order in cache:
         return cache[order]
     x = system.state
@@ -106,7 +106,7 @@ def predict(
     if not isinstance(stroke, Stroke):
         raise InvalidInputError(f"`stroke` must be a Stroke, got {type(stroke).__name__}")
     stroke.for_system(system)
-    pts, single = system._points(system.default_point if x0 is None else x0)
+    pts, single = system.points(x0)
     if not single:
         raise InvalidInputError(f"`x0` must be one point of shape ({system.dimension},)")
     point = pts[0]

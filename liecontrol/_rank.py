@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from ._bases import hall_basis
-from ._checks import positive_int, unit_interval
+from ._checks import check_system, positive_int, unit_interval
 from ._errors import InvalidInputError
 from ._system import DriftlessSystem
 from ._words import parse_word, word_depth
@@ -378,14 +378,13 @@ def rank_test(
     minor whose enclosure contains 0, gives ``"uncertified"`` with the
     numeric rank. See :mod:`liecontrol._certify`.
     """
-    if not isinstance(system, DriftlessSystem):
-        raise InvalidInputError(f"`system` must be a DriftlessSystem, got {type(system).__name__}")
+    check_system(system)
     tol = DEFAULT_TOL if tol is None else unit_interval(tol, "tol", " (a relative tolerance, e.g. 1e-8)")
     if depth is not None:
         top, adaptive = positive_int(depth, "depth"), False
     else:
         top, adaptive = positive_int(max_depth, "max_depth"), True
-    pts, single = system._points(system.default_point if at is None else at)
+    pts, single = system.points(at)
     if not single:
         raise InvalidInputError(
             f"`at` must be one point of shape ({system.dimension},) for a rank test; use a sweep for many points"
@@ -483,7 +482,7 @@ class _Plan:
 
 
 def _plan(system: DriftlessSystem, top: int) -> _Plan:
-    plans = system._cache.__dict__.setdefault("rank_plans", {})
+    plans = system.evaluator.memo("rank_plans", dict)
     plan = plans.get(top)
     if plan is None:
         by_depth = _hall_by_depth(system, top)
@@ -520,7 +519,7 @@ def _numeric_rank_test(
 
     first = top if not adaptive else plan.first
     block = plan.cumulative[first - 1]
-    all_values = system._values(block, pts, pmat, jit)[0].T if block else np.zeros((0, n))  # (K, n)
+    all_values = system.evaluator.values(block, pts, pmat, jit)[0].T if block else np.zeros((0, n))  # (K, n)
 
     cols: list[list[float]] = []  # orthonormal basis of the span, as columns
     spanning: list[str] = []
@@ -538,7 +537,7 @@ def _numeric_rank_test(
             if k <= first:
                 vals = all_values[plan.bounds[k - 1]: plan.bounds[k]]
             else:
-                vals = system._values(level, pts, pmat, jit)[0].T
+                vals = system.evaluator.values(level, pts, pmat, jit)[0].T
             chunks.append(vals)
             rows = vals.tolist()
             norms = _norms(rows)

@@ -14,11 +14,12 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from ._errors import InvalidInputError, LieControlError, ValidityError
+from ._errors import InvalidInputError, LieControlError, SimulationError, ValidityError
 from ._stroke import Stroke
-from ._checks import unit_interval
+from ._checks import check_system, unit_interval
 from ._compile import native
-from ._system import DriftlessSystem, _BufferedCall, _ident, map_function, map_threads
+from ._system import DriftlessSystem
+from ._threads import BufferedCall, casadi_name, map_function, map_threads
 
 __all__ = ["simulate", "SimulationResult", "SimulationError", "WATCH_POINTS"]
 
@@ -59,10 +60,6 @@ def _quiet_native_stderr() -> Iterator[None]:
     finally:
         os.dup2(saved, fd)
         os.close(saved)
-
-
-class SimulationError(LieControlError, RuntimeError):
-    """The integrator failed or produced non-finite states."""
 
 
 @dataclass(frozen=True)
@@ -109,7 +106,7 @@ class _Simulator:
         self.jit = False
         dae = {"x": x, "p": ca.vertcat(u, T, p), "ode": ode}
         if jit:
-            rhs = native(ca.Function(f"{_ident(system.name)}_rhs", [x, dae["p"]], [ode]))
+            rhs = native(ca.Function(f"{casadi_name(system.name)}_rhs", [x, dae["p"]], [ode]))
             if rhs is not None:
                 xm, pm = ca.MX.sym("x", n), ca.MX.sym("p", dae["p"].numel())
                 dae = {"x": xm, "p": pm, "ode": rhs(xm, pm)}
@@ -126,8 +123,8 @@ class _Simulator:
             "show_eval_warnings": False,
         }
         integ = ca.integrator("segment", "cvodes", dae, 0.0, grid, opts)
-        conds = [ca.mmin(e) for e, _ in system._validity.values()]
-        valid = ca.Function(f"{_ident(system.name)}_valid", [x, p], [ca.vertcat(*conds) if conds else ca.SX(0, 1)])
+        conds = [ca.mmin(e) for e in system.validity_expressions.values()]
+        valid = ca.Function(f"{casadi_name(system.name)}_valid", [x, p], [ca.vertcat(*conds) if conds else ca.SX(0, 1)])
         if self.jit and conds:
             valid = native(valid) or valid
         X0, U, TT, P = ca.MX.sym("x0", n), ca.MX.sym("u", m), ca.MX.sym("T"), ca.MX.sym("p", p.numel())
@@ -141,7 +138,7 @@ class _Simulator:
     def stroke_function(self, k: int, n: int) -> ca.Function:
         """``(x0 (n,1), U (m,K), T (1,K), P (p,K))`` → states, grid, validity; mapped over ``n`` strokes.
 
-        Batches run on :func:`~liecontrol._system.map_threads` threads.
+        Batches run on :func:`~liecontrol._threads.map_threads` threads.
         """
         key = (k, n, map_threads())
         if key not in self._strokes:
@@ -152,7 +149,7 @@ class _Simulator:
         self._strokes.move_to_end(key)
         return self._strokes[key]
 
-    def stroke_call(self, k: int, n: int) -> _BufferedCall:
+    def stroke_call(self, k: int, n: int) -> BufferedCall:
         """:meth:`stroke_function` behind a copy-free caller private to the calling thread."""
         calls = getattr(self._calls, "calls", None)
         if calls is None:
@@ -161,7 +158,7 @@ class _Simulator:
         key = (k, n, map_threads())
         call = calls.get(key)
         if call is None or call.function is not fn:
-            call = calls[key] = _BufferedCall(fn)
+            call = calls[key] = BufferedCall(fn)
             if len(calls) > _CACHE_SIZE:
                 calls.popitem(last=False)
         calls.move_to_end(key)
@@ -169,7 +166,7 @@ class _Simulator:
 
 
 def _simulator(system: DriftlessSystem, rtol: float, atol: float, points: int, jit: bool = False) -> _Simulator:
-    cache = system._cache.__dict__.setdefault("simulators", {})
+    cache = system.evaluator.memo("simulators", dict)
     key = (rtol, atol, points, bool(jit))
     if key not in cache:
         cache[key] = _Simulator(system, rtol, atol, points, bool(jit))
@@ -244,15 +241,14 @@ def simulate(
     SimulationError
         When the integrator fails or the state is not finite.
     """
-    if not isinstance(system, DriftlessSystem):
-        raise InvalidInputError(f"`system` must be a DriftlessSystem, got {type(system).__name__}")
+    check_system(system)
     rtol, atol = unit_interval(rtol, "rtol"), unit_interval(atol, "atol")
     points = WATCH_POINTS if dense is True or dense is False else dense
     if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or points < 1:
         raise InvalidInputError(f"`dense` must be True, False or a number of points >= 1, got {dense!r}")
     strokes = _strokes(system, stroke)
     n = system.dimension
-    pts, single_point = system._points(system.default_point if x0 is None else x0)
+    pts, single_point = system.points(x0)
     sizes = {len(strokes), pts.shape[0]}
     pmat, pbatch = system.param_matrix(params)
     if pbatch is not None:
@@ -272,7 +268,7 @@ def simulate(
         pts = np.repeat(pts, N, axis=0)
     if pmat.shape[1] == 1:
         pmat = np.repeat(pmat, N, axis=1)
-    system._values(system.field_names, pts, pmat)  # the initial states must be valid (raises ValidityError)
+    system.evaluator.values(system.field_names, pts, pmat)  # the initial states must be valid (raises ValidityError)
 
     sim = _simulator(system, rtol, atol, int(points), jit)
     K = strokes[0].n_segments
@@ -322,7 +318,7 @@ def simulate(
 def _locate_failure(sim: _Simulator, stroke: Stroke, x0: np.ndarray, p: np.ndarray, grid: np.ndarray | None) -> None:
     """Integrate segment by segment, find the first time a condition fails or the state is not finite; raise."""
     system = sim.system
-    names = list(system._validity)
+    names = list(system.validity_conditions)
     x = np.asarray(x0, float)
     t0 = 0.0
 
@@ -366,13 +362,13 @@ def _locate_failure(sim: _Simulator, stroke: Stroke, x0: np.ndarray, p: np.ndarr
                 break
         xl = advance(x, u, lo) if lo > 0 else x
         xh = advance(x, u, hi)
-        where = system._format_point(xl)
+        where = system.format_point(xl)
         if xh is not None and not state_ok(xh)[0] and state_ok(xh)[1]:
             _, cond, value = state_ok(xh)
             raise ValidityError(
                 f"the simulation of {system.name!r} left the model's validity at t = {t0 + hi:.9g} "
                 f"(segment {k + 1} of {stroke.n_segments}): condition {cond!r} "
-                f"({system._validity[cond][1]}) reaches {value:.3g} ≤ 0 near the state {where}"
+                f"({system.validity_conditions[cond]}) reaches {value:.3g} ≤ 0 near the state {where}"
             )
         raise SimulationError(
             f"the integration of {system.name!r} failed at t = {t0 + hi:.9g} (segment {k + 1} of "

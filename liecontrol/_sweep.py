@@ -26,13 +26,13 @@ from typing import Any, TextIO
 
 import numpy as np
 
-from . import _system
-from ._checks import positive_int, unit_interval
-from ._errors import InvalidInputError, LieControlError, ParameterError, ValidityError
+from ._checks import check_system, positive_int, unit_interval
+from ._errors import InvalidInputError, LieControlError, OptionalDependencyError, ParameterError, ValidityError
 from ._rank import _plan, CLOSE_FACTOR, DEFAULT_TOL
 from ._simulate import WATCH_POINTS, SimulationError, _simulator, simulate
 from ._stroke import Stroke
-from ._system import DriftlessSystem, _rebuild_system
+from ._system import DriftlessSystem, rebuild_system
+from ._threads import SYMBOLIC_LOCK, single_threaded
 
 __all__ = ["sweep", "SweepResult", "OptionalDependencyError", "DEFAULT_CHUNK_SIZE"]
 
@@ -47,10 +47,6 @@ _LOCAL_COPIES = 4  # rebuilt systems kept per thread
 
 RANK_ARRAYS = ("rank", "min_singular_value", "step", "bracket_generating", "close", "growth", "depth", "valid")
 """Arrays of a rank-test sweep, in order."""
-
-
-class OptionalDependencyError(LieControlError, ImportError):
-    """An optional package (xarray, matplotlib) needed by the requested output is not installed."""
 
 
 # ============================================================================ grids
@@ -155,7 +151,7 @@ def _parse_grid(
             )
         base = system.point(at)
     else:
-        pts, single = system._points(at)
+        pts, single = system.points(at)
         if not single:
             raise InvalidInputError(
                 f"`at` must be one point of shape ({system.dimension},) or a mapping name -> value; the grid "
@@ -209,14 +205,14 @@ def _local_copy(system: DriftlessSystem) -> DriftlessSystem:
     it, so that results do not depend on the executor and no compiled CasADi
     Function is ever shared between threads.
     """
-    _, digest = system._structure()
+    _, digest = system.evaluator.structure()
     copies: OrderedDict[str, DriftlessSystem] | None = getattr(_LOCAL, "systems", None)
     if copies is None:
         copies = _LOCAL.systems = OrderedDict()
     if digest in copies:
         copies.move_to_end(digest)
         return copies[digest]
-    copy = _rebuild_system(system.__reduce__()[1][0])
+    copy = rebuild_system(system.__reduce__()[1][0])
     copies[digest] = copy
     if len(copies) > _LOCAL_COPIES:
         copies.popitem(last=False)
@@ -233,8 +229,8 @@ def _evaluate_masked(
     non-finite bracket) is flagged instead of raising.
     """
     npts, n, k = pts.shape[0], system.dimension, len(key)
-    with _system.SYMBOLIC_LOCK:  # building functions is symbolic work; evaluating them is not
-        fn = system._compiled(key, jit) if npts == 1 else system._mapped(key, npts, jit)
+    with SYMBOLIC_LOCK:  # building functions is symbolic work; evaluating them is not
+        fn = system.evaluator.compiled(key, jit) if npts == 1 else system.evaluator.mapped(key, npts, jit)
     values, validity = fn(pts.T, pmat)
     values = np.asarray(values).reshape(n, k, npts, order="F").transpose(2, 1, 0)  # (N, K, n)
     validity = np.asarray(validity).reshape(-1, npts)
@@ -379,12 +375,12 @@ def _rank_chunk(
 
 def _prepare_simulation(system: DriftlessSystem, n_segments: int, npts: int, jit: bool = False) -> None:
     """Build (under the symbolic lock) every function :func:`simulate` will use for this batch."""
-    with _system.SYMBOLIC_LOCK:
+    with SYMBOLIC_LOCK:
         sim = _simulator(system, _RTOL, _ATOL, WATCH_POINTS, jit)
         sim.stroke_function(n_segments, npts)
-        system._function(system.field_names)
+        system.evaluator.function(system.field_names)
         if npts > 1:
-            system._mapped(system.field_names, npts)
+            system.evaluator.mapped(system.field_names, npts)
 
 
 def _simulate_masked(
@@ -474,7 +470,7 @@ class _Task:
 
 def _run_task_on_executor(task: _Task) -> dict[str, np.ndarray]:
     """:func:`_run_task` for an executor: the executor parallelises, so the chunk's batch runs on one thread."""
-    with _system.single_threaded():
+    with single_threaded():
         return _run_task(task)
 
 
@@ -1026,8 +1022,7 @@ def sweep(
     function is shared between threads, and the serial, thread, process and
     Dask runs evaluate the same functions.
     """
-    if not isinstance(system, DriftlessSystem):
-        raise InvalidInputError(f"`system` must be a DriftlessSystem, got {type(system).__name__}")
+    check_system(system)
     if stroke is not None and not isinstance(stroke, Stroke) and not callable(stroke):
         raise InvalidInputError(
             f"`stroke` must be a Stroke or a callable stroke(**keywords) -> Stroke, got {type(stroke).__name__}"
@@ -1040,7 +1035,7 @@ def sweep(
     if isinstance(executor, str):
         if executor != "auto":
             raise InvalidInputError(f"`executor` must be an Executor, 'auto' or None, got {executor!r}")
-        executor = None  # this process; batches run on CasADi threads (see _system.map_threads)
+        executor = None  # this process; batches run on CasADi threads (see _threads.map_threads)
     if executor is not None and not callable(getattr(executor, "submit", None)):
         raise InvalidInputError(
             f"`executor` must be a concurrent.futures.Executor (with submit), got {type(executor).__name__}"
@@ -1048,7 +1043,7 @@ def sweep(
     size = DEFAULT_CHUNK_SIZE if chunk_size is None else positive_int(chunk_size, "chunk_size")
     _progress_disable(progress)
 
-    system._structure()  # serialise once, in this thread, before tasks are pickled or run elsewhere
+    system.evaluator.structure()  # serialise once, in this thread, before tasks are pickled or run elsewhere
     attrs: dict[str, Any] = {"chunk_size": size}
     slices = _chunks(grid.size, size)
     if stroke is None:

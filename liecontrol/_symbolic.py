@@ -72,8 +72,9 @@ from sympy.polys.domains import QQ
 from sympy.polys.rings import PolyElement, PolyRing
 from sympy.polys.orderings import lex
 
-from ._errors import InvalidInputError
-from ._system import SYMBOLIC_LOCK, DriftlessSystem
+from ._errors import InvalidInputError, SimplificationTimeout, SymbolicError, UnsupportedOperationError
+from ._system import DriftlessSystem
+from ._threads import SYMBOLIC_LOCK
 
 __all__ = [
     "to_sympy",
@@ -112,18 +113,6 @@ VERIFY_TOLERANCE = 1e-9
 
 
 # ====================================================================== errors
-class SymbolicError(InvalidInputError):
-    """A symbolic computation cannot be done as asked; the message says why and what to change."""
-
-
-class UnsupportedOperationError(SymbolicError):
-    """The CasADi expression contains an operation that has no SymPy or exact counterpart."""
-
-
-class SimplificationTimeout(SymbolicError):
-    """A closed form could not be computed and simplified within the time budget (``timeout``)."""
-
-
 class _NotRational(Exception):
     """Internal: an exact evaluation met a value outside the rationals (or an inexact constant)."""
 

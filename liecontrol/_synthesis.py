@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from ._errors import InvalidInputError, LieControlError, ValidityError
+from ._errors import InvalidInputError, LieControlError, SteeringError, ValidityError
 from ._bases import hall_basis
 from ._rank import pivot, rank_test
 from ._simulate import SimulationError, simulate
@@ -17,10 +17,6 @@ from ._system import DriftlessSystem
 from ._words import format_word, parse_word, word_depth
 
 __all__ = ["synthesize", "steer", "SynthesisResult", "SteerResult", "SteeringError"]
-
-
-class SteeringError(LieControlError, RuntimeError):
-    """Steering cannot make progress (singular point, validity boundary, no convergence)."""
 
 
 @dataclass(frozen=True)
@@ -197,7 +193,7 @@ def synthesize(
     SynthesisResult
     """
     n = system.dimension
-    pts, single = system._points(system.default_point if x0 is None else x0)
+    pts, single = system.points(x0)
     if not single:
         raise InvalidInputError(f"`x0` must be one point of shape ({n},)")
     point = pts[0]
@@ -218,7 +214,7 @@ def synthesize(
     report = rank_test(system, point, params=params, max_depth=max_depth)
     if not report.bracket_generating:
         raise InvalidInputError(
-            f"the rank test fails at x0 = {system._format_point(point)} (rank {report.rank} < {n} up to depth "
+            f"the rank test fails at x0 = {system.format_point(point)} (rank {report.rank} < {n} up to depth "
             f"{report.depth}): no stroke can move the state in an arbitrary direction there"
         )
     coeffs = np.linalg.solve(report.values.T, d)
@@ -382,8 +378,8 @@ def steer(
         would leave the model's validity) or makes no progress.
     """
     n = system.dimension
-    start = system._points(system.default_point if x0 is None else x0)[0][0]
-    goal = system._points(x_target)[0][0]
+    start = system.points(x0)[0][0]
+    goal = system.points(x_target)[0][0]
     try:
         system.check_validity(goal, params)
     except ValidityError as exc:
@@ -426,12 +422,12 @@ def steer(
                     raise failure
             except (InvalidInputError, LieControlError) as exc:
                 raise SteeringError(
-                    f"steering stopped at {system._format_point(x)}, {dist:.3g} from the target: {exc}"
+                    f"steering stopped at {system.format_point(x)}, {dist:.3g} from the target: {exc}"
                 ) from exc
             new_dist = float(np.linalg.norm(goal - res.final))
             if not new_dist < dist:
                 raise SteeringError(
-                    f"steering makes no progress at {system._format_point(x)} ({dist:.3g} from the target; "
+                    f"steering makes no progress at {system.format_point(x)} ({dist:.3g} from the target; "
                     f"the step's relative error was {res.error_after:.2e})"
                 )
             x = res.final

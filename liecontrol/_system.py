@@ -2,44 +2,22 @@
 
 from __future__ import annotations
 
-import contextlib
-import hashlib
-import os
 import pickle
-import threading
-import re
-from collections import OrderedDict
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from types import MappingProxyType
 from typing import Any
 
 import casadi as ca
 import numpy as np
 
-from ._errors import ParameterError, SystemDefinitionError, ValidityError, InvalidInputError
-from ._words import Tree, Word, format_word, parse_word
+from ._errors import InvalidInputError, ParameterError, SystemDefinitionError
+from ._evaluation import Evaluator
+from ._threads import SYMBOLIC_LOCK
+from ._words import Word, parse_word
 
-__all__ = ["DriftlessSystem"]
-
-_MAP_CACHE_SIZE = 8
+__all__ = ["DriftlessSystem", "rebuild_system"]
 
 _PICKLE_VERSION = 1
-
-SYMBOLIC_LOCK = threading.RLock()
-"""Serialises symbolic CasADi work (building, serialising, rebuilding functions) between threads.
-
-CasADi releases the GIL while a Function is evaluated, and its symbolic
-machinery is not thread-safe: code that builds expressions or Functions from
-several threads (e.g. sweeps on a thread pool) holds this lock meanwhile.
-"""
-
-if hasattr(os, "register_at_fork"):  # a child forked while another thread held the lock must not deadlock
-    def _renew_lock() -> None:
-        global SYMBOLIC_LOCK
-        SYMBOLIC_LOCK = threading.RLock()
-
-    os.register_at_fork(after_in_child=_renew_lock)
-
 
 def _column(value: Any, what: str) -> ca.SX:
     """Turn ``value`` into an SX column, or raise naming ``what``."""
@@ -224,7 +202,7 @@ class DriftlessSystem:
         if default_point is not None:
             if isinstance(default_point, Mapping):
                 try:
-                    self._default_point = self._point_from_mapping(default_point, "`default_point`")
+                    self._default_point = self.point(default_point, what="`default_point`", base=np.zeros(n))
                 except InvalidInputError as exc:
                     raise SystemDefinitionError(str(exc)) from None
             else:
@@ -249,7 +227,16 @@ class DriftlessSystem:
             self._check_symbols(expr, allowed, f"validity condition {key!r}")
             self._validity[key] = (expr, text)
 
-        self._cache = _Cache()
+        self._evaluator = Evaluator(
+            self._name,
+            self._state,
+            self._params,
+            MappingProxyType(self._fields),
+            MappingProxyType(self._validity),
+            self._state_names,
+            self._param_names,
+        )
+        self._default_pmat: tuple[tuple[float, ...], np.ndarray] | None = None
 
     # ------------------------------------------------------------------ helpers
     def _check_symbols(self, expr: ca.SX, allowed: set[int], what: str) -> None:
@@ -269,17 +256,6 @@ class DriftlessSystem:
         if not np.isfinite(v):
             raise ParameterError(f"{what} must be finite, got {v}")
         return v
-
-    def _point_from_mapping(self, mapping: Mapping[str, float], what: str, base: np.ndarray | None = None) -> np.ndarray:
-        pt = np.zeros(self.dimension) if base is None else np.array(base, dtype=float)
-        for key, value in mapping.items():
-            if key not in self._state_names:
-                raise InvalidInputError(
-                    f"{what} names unknown state variable {key!r}; the state variables are: "
-                    f"{', '.join(self._state_names)}"
-                )
-            pt[self._state_names.index(key)] = self._finite(value, f"{what}[{key!r}]")
-        return pt
 
     # --------------------------------------------------------------- attributes
     @property
@@ -352,6 +328,20 @@ class DriftlessSystem:
         """Names and descriptions of the declared validity conditions."""
         return MappingProxyType({k: v[1] for k, v in self._validity.items()})
 
+    @property
+    def validity_expressions(self) -> Mapping[str, ca.SX]:
+        """The declared validity conditions as SX columns by name (every entry must be > 0)."""
+        return MappingProxyType({k: v[0] for k, v in self._validity.items()})
+
+    @property
+    def evaluator(self) -> Evaluator:
+        """The compiled evaluation of this model's brackets and its caches (shared by copies of the system).
+
+        Other modules of the package evaluate through it and keep their
+        per-system caches in its :meth:`~liecontrol._evaluation.Evaluator.memo`.
+        """
+        return self._evaluator
+
     def __repr__(self) -> str:
         return (
             f"DriftlessSystem({self._name!r}, state=({', '.join(self._state_names)}), "
@@ -359,22 +349,6 @@ class DriftlessSystem:
         )
 
     # ------------------------------------------------------------------ pickling
-    def _structure(self) -> tuple[str, str]:
-        """The serialised function ``(x, p) -> (fields..., validity expressions...)`` and its digest.
-
-        Computed once and shared by the copies of the system (``with_param_defaults``).
-        """
-        cached = self._cache.__dict__.get("structure")
-        if cached is None:
-            with SYMBOLIC_LOCK:
-                outs = [self._fields[k] for k in self._field_names] + [e for e, _ in self._validity.values()]
-                fn = ca.Function(f"{_ident(self._name)}_structure", [self._state, self._params], outs)
-                text = fn.serialize()
-            head = repr((self._state_names, self._param_names, self._field_names, tuple(self._validity)))
-            digest = hashlib.sha256((head + "\n" + text).encode()).hexdigest()
-            cached = self._cache.__dict__.setdefault("structure", (text, digest))
-        return cached
-
     def __reduce__(self) -> tuple[Any, tuple[dict[str, Any]]]:
         """Pickle support: the fields and validity conditions travel as a serialised CasADi Function.
 
@@ -382,7 +356,7 @@ class DriftlessSystem:
         are dropped; the rest of the metadata is kept. Compiled functions are
         not sent: the receiving process compiles what it evaluates.
         """
-        text, digest = self._structure()
+        text, digest = self._evaluator.structure()
         metadata = {}
         for key, value in self._metadata.items():
             if callable(value):
@@ -406,7 +380,7 @@ class DriftlessSystem:
             "default_point": [float(v) for v in self._default_point],
             "metadata": metadata,
         }
-        return (_rebuild_system, (payload,))
+        return (rebuild_system, (payload,))
 
     def __copy__(self) -> "DriftlessSystem":
         """A copy sharing the (immutable) expressions and compiled functions; not a pickle round trip."""
@@ -440,9 +414,95 @@ class DriftlessSystem:
             new._param_defaults[key] = self._finite(value, f"parameter {key!r}")
         return new
 
-    def point(self, at: Mapping[str, float] | None = None) -> np.ndarray:
-        """A point ``(n,)``: the default point with the coordinates named in ``at`` replaced."""
-        return self._point_from_mapping(at or {}, "`at`", base=self._default_point)
+    def point(
+        self,
+        at: Mapping[str, float] | None = None,
+        *,
+        base: Any = None,
+        what: str = "`at`",
+    ) -> np.ndarray:
+        """A point ``(n,)``: ``base`` (default: the default point) with the coordinates named in ``at`` replaced.
+
+        Parameters
+        ----------
+        at : mapping of str to float, optional
+            Coordinates by state name.
+        base : array_like, shape (n,), optional
+            The point whose other coordinates are kept (default: :attr:`default_point`).
+        what : str
+            How the argument is named in error messages (e.g. ``"--to"``).
+
+        Returns
+        -------
+        numpy.ndarray, shape (n,)
+            A new array.
+
+        Raises
+        ------
+        InvalidInputError
+            If ``at`` names an unknown coordinate or a value is not a finite number.
+        """
+        pt = np.array(self._default_point if base is None else base, dtype=float)
+        if at is None:
+            return pt
+        if not isinstance(at, Mapping):
+            raise InvalidInputError(f"{what} must be a mapping state name -> value, got {type(at).__name__}")
+        for key, value in at.items():
+            if key not in self._state_names:
+                raise InvalidInputError(
+                    f"{what} names unknown state variable {key!r}; the state variables are: "
+                    f"{', '.join(self._state_names)}"
+                )
+            pt[self._state_names.index(key)] = self._finite(value, f"{what}[{key!r}]")
+        return pt
+
+    def points(self, at: Any = None, *, what: str = "`at`") -> tuple[np.ndarray, bool]:
+        """Checked points ``(N, n)`` from one point, a batch or a mapping, and whether one point was given.
+
+        Parameters
+        ----------
+        at : array_like, shape (n,) or (N, n), or mapping, optional
+            The point(s); a mapping names some coordinates of the default
+            point; ``None`` is the default point.
+        what : str
+            How the argument is named in error messages.
+
+        Returns
+        -------
+        points : numpy.ndarray, shape (N, n)
+        single : bool
+            True when ``at`` was one point (then ``N == 1``).
+
+        Raises
+        ------
+        InvalidInputError
+            On a wrong shape or non-finite coordinates.
+        """
+        n = self.dimension
+        if at is None:
+            return self._default_point[None, :].copy(), True
+        if isinstance(at, Mapping):
+            return self.point(at, what=what)[None, :], True
+        try:
+            arr = np.asarray(at, dtype=float)
+        except (TypeError, ValueError):
+            raise InvalidInputError(f"{what} must be an array of shape ({n},) or (N, {n}), got {at!r}") from None
+        if arr.ndim == 1 and arr.shape == (n,):
+            pts, single = arr[None, :], True
+        elif arr.ndim == 2 and arr.shape[1] == n and arr.shape[0] >= 1:
+            pts, single = arr, False
+        else:
+            raise InvalidInputError(
+                f"{what} must have shape ({n},) or (N, {n}) for the {n} state variables "
+                f"({', '.join(self._state_names)}), got shape {arr.shape}"
+            )
+        if not np.all(np.isfinite(pts)):
+            raise InvalidInputError(f"{what} contains non-finite values; give finite coordinates")
+        return pts, single
+
+    def format_point(self, point: Any) -> str:
+        """The point ``(n,)`` as ``(x=1, y=2, ...)`` with the state names (6 significant digits)."""
+        return self._evaluator.format_point(np.asarray(point, dtype=float))
 
     # ------------------------------------------------------------------ brackets
     def bracket(self, word: Word) -> ca.SX:
@@ -459,23 +519,7 @@ class DriftlessSystem:
             ``[a, b] = Db·a − Da·b`` applied recursively, by forward-mode
             automatic differentiation (one directional derivative per term).
         """
-        return self._bracket_tree(parse_word(word, self._field_names))
-
-    def _bracket_tree(self, tree: Tree) -> ca.SX:
-        memo = self._cache.brackets
-        if tree in memo:
-            return memo[tree]
-        if isinstance(tree, str):
-            expr = self._fields[tree]
-        else:
-            a = self._bracket_tree(tree[0])
-            b = self._bracket_tree(tree[1])
-            x = self._state
-            # common subexpressions are eliminated once, on the compiled set of words (cse at every level
-            # gives the same graph at twice the build time)
-            expr = ca.jtimes(b, x, a) - ca.jtimes(a, x, b)
-        memo[tree] = expr
-        return expr
+        return self._evaluator.expression(parse_word(word, self._field_names))
 
     def canonical_words(self, words: Word | Sequence[Word]) -> tuple[tuple[str, ...], bool]:
         """Canonical strings of ``words`` and whether a single word was given.
@@ -486,15 +530,7 @@ class DriftlessSystem:
         seq = (words,) if single else tuple(words)
         if not seq:
             raise InvalidInputError("`words` is empty; give a word such as '[f,g]' or a list of words")
-        memo = self._cache.canonical
-        try:
-            return memo[seq], single
-        except (KeyError, TypeError):  # TypeError: unhashable entries, parsed (and rejected) below
-            pass
-        key = tuple(format_word(parse_word(w, self._field_names)) for w in seq)
-        if len(memo) < 4096:
-            memo[seq] = key
-        return key, single
+        return self._evaluator.canonical(seq), single
 
     def bracket_function(self, words: Word | Sequence[Word]) -> ca.Function:
         """Compiled function ``(x (n,1), p (p,1)) -> (values (n,K), validity (c,1))`` for ``words``.
@@ -504,59 +540,7 @@ class DriftlessSystem:
         of words (common subexpressions eliminated) and cached.
         """
         key, _ = self.canonical_words(words)
-        return self._function(key)
-
-    def _function(self, key: tuple[str, ...]) -> ca.Function:
-        cache = self._cache.functions
-        if key not in cache:
-            cols = [self._bracket_tree(parse_word(w)) for w in key]
-            values = ca.cse(ca.horzcat(*cols))
-            checks = [ca.mmin(e) for e, _ in self._validity.values()]
-            validity = ca.vertcat(*checks) if checks else ca.SX(0, 1)
-            cache[key] = ca.Function(
-                f"{_ident(self._name)}_brackets_{len(cache)}",
-                [self._state, self._params],
-                [values, validity],
-                ["x", "p"],
-                ["values", "validity"],
-            )
-        return cache[key]
-
-    def _native(self, key: tuple[str, ...]) -> ca.Function:
-        """The function of ``key`` compiled to native code (cached; CasADi's virtual machine without a compiler)."""
-        cache = self._cache.natives
-        if key not in cache:
-            from ._compile import native
-
-            with SYMBOLIC_LOCK:
-                cache[key] = native(self._function(key), jacobian=False) or self._function(key)
-        return cache[key]
-
-    def _compiled(self, key: tuple[str, ...], jit: bool) -> ca.Function:
-        return self._native(key) if jit else self._function(key)
-
-    def _single(self, key: tuple[str, ...], jit: bool = False) -> _BufferedCall:
-        """A copy-free caller of the compiled function of ``key`` at one point, private to the calling thread."""
-        local = self._cache.single
-        calls = getattr(local, "calls", None)
-        if calls is None:
-            calls = local.calls = {}
-        call = calls.get((key, jit))
-        if call is None:
-            call = calls[(key, jit)] = _BufferedCall(self._compiled(key, jit))
-        return call
-
-    def _mapped(self, key: tuple[str, ...], n: int, jit: bool = False) -> ca.Function:
-        maps = self._cache.maps
-        mkey = (key, n, map_threads(), jit)
-        if mkey in maps:
-            maps.move_to_end(mkey)
-            return maps[mkey]
-        fn = map_function(self._compiled(key, jit), n)
-        maps[mkey] = fn
-        if len(maps) > _MAP_CACHE_SIZE:
-            maps.popitem(last=False)
-        return fn
+        return self._evaluator.function(key)
 
     # --------------------------------------------------------------- evaluation
     def param_matrix(self, params: Mapping[str, Any] | None, n: int | None = None) -> tuple[np.ndarray, int | None]:
@@ -569,9 +553,9 @@ class DriftlessSystem:
             if params is not None and not isinstance(params, Mapping):
                 raise ParameterError("`params` must be a mapping name -> value")
             values = tuple(self._param_defaults[p] for p in self._param_names)
-            cached = self.__dict__.get("_default_pmat")  # (values, matrix); copies may change the defaults
+            cached = self._default_pmat  # (values, matrix); copies may change the defaults
             if cached is None or cached[0] != values:
-                cached = self.__dict__["_default_pmat"] = (values, np.array(values, dtype=float).reshape(-1, 1))
+                cached = self._default_pmat = (values, np.array(values, dtype=float).reshape(-1, 1))
             mat = cached[1].copy()
             return (mat if n is None else np.repeat(mat, n, axis=1)), n
         params = dict(params) if isinstance(params, Mapping) else params
@@ -609,27 +593,6 @@ class DriftlessSystem:
             mat[i, :] = arr
         return mat, batch
 
-    def _points(self, at: Any) -> tuple[np.ndarray, bool]:
-        n = self.dimension
-        if isinstance(at, Mapping):
-            return self.point(at)[None, :], True
-        try:
-            arr = np.asarray(at, dtype=float)
-        except (TypeError, ValueError):
-            raise InvalidInputError(f"`at` must be an array of shape ({n},) or (N, {n}), got {at!r}") from None
-        if arr.ndim == 1 and arr.shape == (n,):
-            pts, single = arr[None, :], True
-        elif arr.ndim == 2 and arr.shape[1] == n and arr.shape[0] >= 1:
-            pts, single = arr, False
-        else:
-            raise InvalidInputError(
-                f"`at` must have shape ({n},) or (N, {n}) for the {n} state variables "
-                f"({', '.join(self._state_names)}), got shape {arr.shape}"
-            )
-        if not np.all(np.isfinite(pts)):
-            raise InvalidInputError("`at` contains non-finite values; give finite coordinates")
-        return pts, single
-
     def evaluate(
         self,
         words: Word | Sequence[Word],
@@ -662,60 +625,38 @@ class DriftlessSystem:
             not finite there.
         """
         key, single_word = self.canonical_words(words)
-        values, single_point = self._evaluate_key(key, at, params)  # (N, n, K)
+        values, single_point = self.evaluate_canonical(key, at, params)  # (N, n, K)
         out = np.moveaxis(values, 2, 0)  # (K, N, n)
         if single_point:
             out = out[:, 0, :]
         return out[0] if single_word else out
 
-    def _evaluate_key(
-        self, key: tuple[str, ...], at: Any, params: Mapping[str, Any] | None
+    def evaluate_canonical(
+        self, key: tuple[str, ...], at: Any = None, params: Mapping[str, Any] | None = None, *, jit: bool = False
     ) -> tuple[np.ndarray, bool]:
-        """Values ``(N, n, K)`` of the words ``key`` and whether one point was given."""
-        pts, single = self._points(self._default_point if at is None else at)
+        """Values of canonical words and whether one point was given (the batch form of :meth:`evaluate`).
+
+        Parameters
+        ----------
+        key : tuple of str
+            Canonical words (from :meth:`canonical_words`), ``K`` of them.
+        at, params
+            As in :meth:`evaluate`.
+        jit : bool
+            Evaluate natively compiled code (C compiler; the virtual machine without one).
+
+        Returns
+        -------
+        values : numpy.ndarray, shape (N, n, K)
+        single : bool
+            True when one point (and scalar parameters) was given.
+        """
+        pts, single = self.points(at)
         pmat, batch = self.param_matrix(params, None if single else pts.shape[0])
         if batch is not None and single:
             pts = np.repeat(pts, batch, axis=0)
             single = False
-        return self._values(key, pts, pmat), single
-
-    def _values(self, key: tuple[str, ...], pts: np.ndarray, pmat: np.ndarray, jit: bool = False) -> np.ndarray:
-        """Values ``(N, n, K)`` of canonical words at checked points ``(N, n)`` and parameters ``(p, 1 or N)``.
-
-        ``jit``: evaluate the natively compiled function (see :meth:`_native`).
-        """
-        npts = pts.shape[0]
-        k = len(key)
-        if npts == 1:
-            values, validity = self._single(key, jit)(pts[0], pmat[:, 0])
-            values = values.reshape(1, self.dimension, k, order="F")
-            validity = validity.reshape(1, -1)
-        else:
-            values, validity = self._mapped(key, npts, jit)(pts.T, np.broadcast_to(pmat, (pmat.shape[0], npts)))
-            # map concatenates the (n, K) blocks of the points horizontally
-            values = np.asarray(values).reshape(self.dimension, k, npts, order="F").transpose(2, 0, 1)
-            validity = np.asarray(validity).T
-        self._raise_if_invalid(pts, validity, values)
-        return values
-
-    def _raise_if_invalid(self, pts: np.ndarray, validity: np.ndarray, values: np.ndarray) -> None:
-        if validity.size:
-            bad = ~(validity > 0)
-            if bad.any():
-                i, j = np.argwhere(bad)[0]
-                name, (_, text) = list(self._validity.items())[j]
-                raise ValidityError(
-                    f"the state {self._format_point(pts[i])} is outside the validity of model {self._name!r}: "
-                    f"condition {name!r} ({text}) is {validity[i, j]:.6g}, it must be > 0"
-                    + (f" ({int(bad.any(axis=1).sum())} of {pts.shape[0]} points fail)" if pts.shape[0] > 1 else "")
-                )
-        finite = np.isfinite(values).all(axis=tuple(range(1, values.ndim)))
-        if not finite.all():
-            i = int(np.argmin(finite))
-            raise ValidityError(
-                f"the fields of {self._name!r} are not finite at the state {self._format_point(pts[i])}: "
-                "the model is singular there (e.g. a singular resistance matrix)"
-            )
+        return self._evaluator.values(key, pts, pmat, jit), single
 
     def closed_form(self, word: Any, **kwargs: Any) -> Any:
         """The bracket ``word`` at a configuration in exact closed form: :func:`liecontrol.closed_form` for this system.
@@ -732,13 +673,10 @@ class DriftlessSystem:
 
     def check_validity(self, at: Any, params: Mapping[str, Any] | None = None) -> None:
         """Raise :class:`ValidityError` unless every point of ``at`` satisfies the validity conditions."""
-        self._evaluate_key(self.field_names, at, params)
-
-    def _format_point(self, pt: np.ndarray) -> str:
-        return "(" + ", ".join(f"{nm}={v:.6g}" for nm, v in zip(self._state_names, pt)) + ")"
+        self.evaluate_canonical(self.field_names, at, params)
 
 
-def _rebuild_system(payload: Mapping[str, Any]) -> DriftlessSystem:
+def rebuild_system(payload: Mapping[str, Any]) -> DriftlessSystem:
     """Rebuild a pickled :class:`DriftlessSystem`: call the deserialised Function on fresh SX symbols."""
     version = payload.get("version")
     if version != _PICKLE_VERSION:
@@ -768,125 +706,5 @@ def _rebuild_system(payload: Mapping[str, Any]) -> DriftlessSystem:
             description=payload["description"],
             metadata=payload["metadata"],
         )
-    system._cache.__dict__["structure"] = (payload["function"], payload["digest"])
+    system.evaluator.set_structure(payload["function"], payload["digest"])
     return system
-
-
-_THREADS = threading.local()
-
-
-def map_threads() -> int:
-    """Threads a batched (mapped) evaluation runs on.
-
-    ``$LIECONTROL_THREADS`` if set, else the CPUs this process may run on;
-    1 inside :func:`single_threaded` (sweep chunks run by an executor, which
-    parallelises already).
-    """
-    override = getattr(_THREADS, "count", None)
-    if override is not None:
-        return override
-    env = os.environ.get("LIECONTROL_THREADS")
-    if env:
-        try:
-            count = int(env)
-        except ValueError:
-            count = 0
-        if count < 1:
-            raise InvalidInputError(f"the environment variable LIECONTROL_THREADS must be an integer >= 1, got {env!r}")
-        return count
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # not on Linux
-        return max(1, os.cpu_count() or 1)
-
-
-@contextlib.contextmanager
-def single_threaded() -> Iterator[None]:
-    """Within this block (on this thread) batched evaluations use one thread."""
-    previous = getattr(_THREADS, "count", None)
-    _THREADS.count = 1
-    try:
-        yield
-    finally:
-        _THREADS.count = previous
-
-
-def map_function(fn: ca.Function, n: int) -> ca.Function:
-    """``fn`` mapped over ``n`` columns, on :func:`map_threads` CasADi threads when there are enough columns.
-
-    CasADi's thread map gives each thread its own evaluation memory; the
-    results are identical to the serial map.
-    """
-    threads = min(map_threads(), n)
-    return fn.map(n, "thread", threads) if threads > 1 else fn.map(n, "serial")
-
-
-class _BufferedCall:
-    """Evaluate a CasADi Function with dense inputs through its low-overhead buffer interface.
-
-    The inputs and outputs live in NumPy arrays owned by this object (CasADi
-    reads and writes them in place), which saves the conversions of a
-    ``Function.__call__``. One object serves one thread: it holds the
-    function's evaluation memory.
-    """
-
-    def __init__(self, fn: ca.Function) -> None:
-        self.function = fn
-        self._buffer, self._eval = fn.buffer()
-        self._ins = [np.zeros(fn.nnz_in(i)) for i in range(fn.n_in())]
-        self._outs = [np.zeros(fn.nnz_out(i)) for i in range(fn.n_out())]
-        for i, arg in enumerate(self._ins):
-            if fn.nnz_in(i) != fn.numel_in(i):
-                raise ValueError(f"input {i} of {fn.name()!r} is sparse; buffered calls need dense inputs")
-            self._buffer.set_arg(i, memoryview(arg))
-        for i, out in enumerate(self._outs):
-            self._buffer.set_res(i, memoryview(out))
-        self._scatter = []
-        for i in range(fn.n_out()):
-            sp = fn.sparsity_out(i)
-            if sp.nnz() < sp.numel():
-                rows, cols = sp.get_triplet()
-                self._scatter.append((sp.numel(), np.asarray(rows) + np.asarray(cols, dtype=np.int64) * sp.size1()))
-            else:
-                self._scatter.append(None)
-
-    def __call__(self, *args: np.ndarray) -> tuple[np.ndarray, ...]:
-        """Dense outputs, flattened column-major (copies), for inputs given as arrays (read column-major).
-
-        Raises
-        ------
-        RuntimeError
-            When the function reports a failed evaluation (as ``Function.__call__`` does).
-        """
-        for buf, arg in zip(self._ins, args):
-            buf[:] = np.ravel(arg, order="F")
-        self._eval()
-        if self._buffer.ret():
-            raise RuntimeError(f"evaluation of {self.function.name()!r} failed (return code {self._buffer.ret()})")
-        result = []
-        for out, scatter in zip(self._outs, self._scatter):
-            if scatter is None:
-                result.append(out.copy())
-            else:
-                dense = np.zeros(scatter[0])
-                dense[scatter[1]] = out
-                result.append(dense)
-        return tuple(result)
-
-
-class _Cache:
-    """Symbolic brackets and compiled functions shared by copies of one system."""
-
-    def __init__(self) -> None:
-        self.single = threading.local()
-        self.brackets: dict[Tree, ca.SX] = {}
-        self.functions: dict[tuple[str, ...], ca.Function] = {}
-        self.maps: OrderedDict[tuple[tuple[str, ...], int, int, bool], ca.Function] = OrderedDict()
-        self.natives: dict[tuple[str, ...], ca.Function] = {}
-        self.canonical: dict[tuple, tuple[str, ...]] = {}
-
-
-def _ident(name: str) -> str:
-    """A CasADi-valid function name derived from ``name`` (letters, digits, single inner underscores)."""
-    out = re.sub(r"[^0-9A-Za-z]+", "_", name).strip("_")
-    return out if out and not out[0].isdigit() else f"s_{out}"

@@ -632,7 +632,7 @@ def _cmd_steer(args: argparse.Namespace) -> None:
     from ._synthesis import steer
 
     system, start = _system_and_point(args)
-    goal = system._point_from_mapping(_assignments(args.to, "--to"), "--to", base=start)
+    goal = system.point(_assignments(args.to, "--to"), what="--to", base=start)
     res = steer(system, start, goal, max_step=args.max_step, progress=not args.quiet, jit=args.jit)
     if args.format == "json":
         payload = {
@@ -649,7 +649,7 @@ def _cmd_steer(args: argparse.Namespace) -> None:
     syntheses = {id(s): s for s in res.steps}
     text = "\n".join(
         [
-            f"steered {system.name!r} from {system._format_point(start)} to {system._format_point(res.final)}",
+            f"steered {system.name!r} from {system.format_point(start)} to {system.format_point(res.final)}",
             f"error {res.error:.2e}; {len(res.steps)} gait cycles from {len(syntheses)} syntheses; stroke of "
             f"{res.stroke.n_segments} segments, T = {res.stroke.total_time:g}, closed: {res.stroke.is_closed()}",
         ]

@@ -14,7 +14,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import TYPE_CHECKING, Any
 
-from .._errors import InvalidInputError
+from .._errors import InvalidInputError, OptionalDependencyError
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.figure import Figure
@@ -34,8 +34,8 @@ _RC: dict[str, Any] = {
 }
 
 
-class MissingDependencyError(InvalidInputError, ImportError):
-    """An optional dependency needed for the requested output is not installed."""
+MissingDependencyError = OptionalDependencyError
+"""The former name of :class:`liecontrol.OptionalDependencyError` (kept so old imports work)."""
 
 
 def require_matplotlib() -> None:

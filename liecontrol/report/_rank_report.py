@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 
+from .._checks import check_system
 from .._errors import InvalidInputError
 from .._rank import CLOSE_FACTOR, RankReport
 from .._system import DriftlessSystem
@@ -38,8 +39,7 @@ def decision_kind(report: RankReport) -> str:
 
 
 def _check(system: Any, report: Any) -> None:
-    if not isinstance(system, DriftlessSystem):
-        raise InvalidInputError(f"`system` must be a DriftlessSystem, got {type(system).__name__}")
+    check_system(system)
     if not isinstance(report, RankReport):
         raise InvalidInputError(f"`report` must be a RankReport (from rank_test), got {type(report).__name__}")
     if report.system != system.name or tuple(report.state_names) != tuple(system.state_names):

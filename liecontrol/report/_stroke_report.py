@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from .._checks import positive_int
+from .._checks import check_system, positive_int
 from .._errors import InvalidInputError
 from .._predict import predict
 from .._simulate import simulate
@@ -171,8 +171,7 @@ def stroke_report(
     MissingDependencyError
         ``fmt="html"`` without matplotlib (install ``liecontrol[plots]``).
     """
-    if not isinstance(system, DriftlessSystem):
-        raise InvalidInputError(f"`system` must be a DriftlessSystem, got {type(system).__name__}")
+    check_system(system)
     if not isinstance(stroke, Stroke):
         raise InvalidInputError(f"`stroke` must be a Stroke, got {type(stroke).__name__}")
     stroke.for_system(system)

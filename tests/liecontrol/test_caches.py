@@ -1,6 +1,6 @@
 """Compiled-function caches do not grow under repeated calls with the same words and stroke shapes.
 
-The caches are found by walking the system's cache object (``system._cache``:
+The caches are found by walking the system's cache object (``system.evaluator``:
 symbolic brackets, compiled functions, maps, native functions, canonical word
 sets, per-thread callers, simulators and their stroke functions, rank-test
 plans, …), the per-thread system copies of sweeps (``liecontrol._sweep._LOCAL``)
@@ -31,7 +31,7 @@ def _walk(obj: object, path: str, out: dict[str, int], seen: set[int], depth: in
         return
     seen.add(id(obj))
     if isinstance(obj, lc.DriftlessSystem):  # (a simulator's back reference): only its caches count
-        _walk(obj._cache, f"{path}._cache", out, seen, depth + 1)
+        _walk_system(obj, path, out, seen, depth + 1)
         return
     if isinstance(obj, dict):
         out[path] = out.get(path, 0) + len(obj)
@@ -49,17 +49,24 @@ def _walk(obj: object, path: str, out: dict[str, int], seen: set[int], depth: in
                 _walk(value, f"{path}.{name}", out, seen, depth + 1)
 
 
+def _walk_system(system: lc.DriftlessSystem, path: str, out: dict[str, int], seen: set[int], depth: int = 0) -> None:
+    """Walk every cache the system's evaluator declares (``evaluator.caches()``), by name."""
+    seen.add(id(system.evaluator))
+    for name, cache in system.evaluator.caches().items():
+        _walk(cache, f"{path}.{name}", out, seen, depth + 1)
+
+
 def cache_sizes(system: lc.DriftlessSystem) -> dict[str, int]:
     """Number of keys of every cache reachable from ``system`` and of liecontrol's module-level caches."""
     out: dict[str, int] = {}
     seen: set[int] = set()
-    _walk(system._cache, "system", out, seen)
+    _walk_system(system, "system", out, seen)
     sweep_mod = sys.modules.get("liecontrol._sweep")
     local = getattr(getattr(sweep_mod, "_LOCAL", None), "systems", None)
     if local is not None:
         out["sweep copies"] = len(local)
         for i, copy in enumerate(list(local.values())):
-            _walk(copy._cache, f"sweep copy {i}", out, seen)
+            _walk_system(copy, f"sweep copy {i}", out, seen)
     for name, mod in list(sys.modules.items()):
         if not name.startswith("liecontrol") or mod is None:
             continue

@@ -1,0 +1,289 @@
+"""Compiled evaluation of a system's brackets, and the caches that go with it.
+
+One :class:`Evaluator` belongs to one model (a :class:`~liecontrol.DriftlessSystem`
+and the copies that differ only in parameter defaults share it). It owns:
+
+- the bracket expressions (SX, by automatic differentiation, memoised per word),
+- the canonical form of word lists,
+- the compiled functions ``(x, p) -> (values (n, K), validity (c, 1))`` of word
+  sets (one ``cse`` per set), their native (C) versions, their CasADi maps over
+  batches and their single-point buffered callers (one per thread),
+- the serialised structure of the model (for pickling and cache keys),
+- typed memo slots that other modules use for their own per-system caches
+  (:meth:`Evaluator.memo`): the rank test's plans, the simulators, the
+  Lie derivatives of the series prediction.
+
+Sibling modules reach all of this through ``system.evaluator`` and the
+public methods below, never through private attributes.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import threading
+from collections import OrderedDict
+from collections.abc import Callable, Mapping
+from typing import Any, TypeVar
+
+import casadi as ca
+import numpy as np
+
+from ._errors import ValidityError
+from ._threads import SYMBOLIC_LOCK, BufferedCall, casadi_name, map_function, map_threads
+from ._words import Tree, format_word, parse_word
+
+__all__ = ["Evaluator", "MAP_CACHE_SIZE"]
+
+MAP_CACHE_SIZE = 8
+"""Mapped (batched) functions kept per system, least recently used dropped first."""
+
+T = TypeVar("T")
+
+
+class Evaluator:
+    """Compiled evaluation of the brackets of one model.
+
+    Parameters
+    ----------
+    name : str
+        Name of the system (used in function names and error messages).
+    state, params : casadi.SX, shapes (n, 1) and (p, 1)
+        The state and parameter symbols.
+    fields : mapping of str to casadi.SX (n, 1)
+        The control fields by name, in order.
+    validity : mapping of str to (casadi.SX, str)
+        Validity conditions: expression (every entry must be > 0) and description.
+    state_names, param_names : tuple of str
+        Names of the coordinates and parameters.
+    """
+
+    def __init__(
+        self,
+        name: str,
+        state: ca.SX,
+        params: ca.SX,
+        fields: Mapping[str, ca.SX],
+        validity: Mapping[str, tuple[ca.SX, str]],
+        state_names: tuple[str, ...],
+        param_names: tuple[str, ...],
+    ) -> None:
+        self._name = name
+        self._state = state
+        self._params = params
+        self._fields = fields
+        self._validity = validity
+        self._state_names = state_names
+        self._param_names = param_names
+        self._single = threading.local()
+        self._brackets: dict[Tree, ca.SX] = {}
+        self._functions: dict[tuple[str, ...], ca.Function] = {}
+        self._maps: OrderedDict[tuple[tuple[str, ...], int, int, bool], ca.Function] = OrderedDict()
+        self._natives: dict[tuple[str, ...], ca.Function] = {}
+        self._canonical: dict[tuple, tuple[str, ...]] = {}
+        self._structure: tuple[str, str] | None = None
+        self._memo: dict[str, Any] = {}
+
+    # ------------------------------------------------------------------ memo
+    def memo(self, name: str, factory: Callable[[], T]) -> T:
+        """The per-system cache slot ``name``, created by ``factory()`` on first use.
+
+        Parameters
+        ----------
+        name : str
+            The slot, one per owning computation (e.g. ``"rank_plans"``,
+            ``"simulators"``, ``"lie_derivatives"``).
+        factory : callable
+            Builds the empty cache (e.g. ``dict``).
+
+        Returns
+        -------
+        object
+            The same object on every call with this ``name`` (shared by the
+            copies of the system).
+        """
+        slot = self._memo.get(name)
+        if slot is None:
+            slot = self._memo.setdefault(name, factory())
+        return slot
+
+    def caches(self) -> dict[str, Any]:
+        """Every cache this evaluator holds, by name (for inspection and tests of cache growth)."""
+        return {
+            "brackets": self._brackets,
+            "functions": self._functions,
+            "maps": self._maps,
+            "natives": self._natives,
+            "canonical": self._canonical,
+            "single": getattr(self._single, "calls", {}),
+            **self._memo,
+        }
+
+    # -------------------------------------------------------------- brackets
+    def expression(self, tree: Tree) -> ca.SX:
+        """The SX column of a parsed word (``[a, b] = Db·a − Da·b``, one forward sweep per term), memoised."""
+        memo = self._brackets
+        if tree in memo:
+            return memo[tree]
+        if isinstance(tree, str):
+            expr = self._fields[tree]
+        else:
+            a = self.expression(tree[0])
+            b = self.expression(tree[1])
+            x = self._state
+            # common subexpressions are eliminated once, on the compiled set of words (cse at every level
+            # gives the same graph at twice the build time)
+            expr = ca.jtimes(b, x, a) - ca.jtimes(a, x, b)
+        memo[tree] = expr
+        return expr
+
+    def canonical(self, seq: tuple) -> tuple[str, ...]:
+        """Canonical strings of the words ``seq`` (memoised; raises :class:`WordError` on a bad word)."""
+        memo = self._canonical
+        try:
+            return memo[seq]
+        except (KeyError, TypeError):  # TypeError: unhashable entries, parsed (and rejected) below
+            pass
+        key = tuple(format_word(parse_word(w, tuple(self._fields))) for w in seq)
+        if len(memo) < 4096:
+            memo[seq] = key
+        return key
+
+    # ------------------------------------------------------------- functions
+    def function(self, key: tuple[str, ...]) -> ca.Function:
+        """Function ``(x, p) -> (values (n, K), validity (c, 1))`` of the canonical words ``key`` (cached)."""
+        cache = self._functions
+        if key not in cache:
+            cols = [self.expression(parse_word(w)) for w in key]
+            values = ca.cse(ca.horzcat(*cols))
+            checks = [ca.mmin(e) for e, _ in self._validity.values()]
+            validity = ca.vertcat(*checks) if checks else ca.SX(0, 1)
+            cache[key] = ca.Function(
+                f"{casadi_name(self._name)}_brackets_{len(cache)}",
+                [self._state, self._params],
+                [values, validity],
+                ["x", "p"],
+                ["values", "validity"],
+            )
+        return cache[key]
+
+    def native(self, key: tuple[str, ...]) -> ca.Function:
+        """The function of ``key`` compiled to native code (cached; CasADi's virtual machine without a compiler)."""
+        cache = self._natives
+        if key not in cache:
+            from ._compile import native
+
+            with SYMBOLIC_LOCK:
+                cache[key] = native(self.function(key), jacobian=False) or self.function(key)
+        return cache[key]
+
+    def compiled(self, key: tuple[str, ...], jit: bool = False) -> ca.Function:
+        """:meth:`native` if ``jit`` else :meth:`function`."""
+        return self.native(key) if jit else self.function(key)
+
+    def single(self, key: tuple[str, ...], jit: bool = False) -> BufferedCall:
+        """A copy-free caller of the compiled function of ``key`` at one point, private to the calling thread."""
+        calls = getattr(self._single, "calls", None)
+        if calls is None:
+            calls = self._single.calls = {}
+        call = calls.get((key, jit))
+        if call is None:
+            call = calls[(key, jit)] = BufferedCall(self.compiled(key, jit))
+        return call
+
+    def mapped(self, key: tuple[str, ...], n: int, jit: bool = False) -> ca.Function:
+        """The compiled function of ``key`` mapped over ``n`` points (on :func:`map_threads` threads; LRU-cached)."""
+        maps = self._maps
+        mkey = (key, n, map_threads(), jit)
+        if mkey in maps:
+            maps.move_to_end(mkey)
+            return maps[mkey]
+        fn = map_function(self.compiled(key, jit), n)
+        maps[mkey] = fn
+        if len(maps) > MAP_CACHE_SIZE:
+            maps.popitem(last=False)
+        return fn
+
+    # ------------------------------------------------------------ evaluation
+    def values(self, key: tuple[str, ...], pts: np.ndarray, pmat: np.ndarray, jit: bool = False) -> np.ndarray:
+        """Values of canonical words at checked points, validity enforced.
+
+        Parameters
+        ----------
+        key : tuple of str
+            Canonical words (:meth:`canonical`), ``K`` of them.
+        pts : numpy.ndarray, shape (N, n)
+            Checked, finite points.
+        pmat : numpy.ndarray, shape (p, 1) or (p, N)
+            Parameter values.
+        jit : bool
+            Evaluate the natively compiled function (:meth:`native`).
+
+        Returns
+        -------
+        numpy.ndarray, shape (N, n, K)
+
+        Raises
+        ------
+        ValidityError
+            If a point fails a validity condition or a value is not finite.
+        """
+        npts = pts.shape[0]
+        k = len(key)
+        n = self._state.numel()
+        if npts == 1:
+            values, validity = self.single(key, jit)(pts[0], pmat[:, 0])
+            values = values.reshape(1, n, k, order="F")
+            validity = validity.reshape(1, -1)
+        else:
+            values, validity = self.mapped(key, npts, jit)(pts.T, np.broadcast_to(pmat, (pmat.shape[0], npts)))
+            # map concatenates the (n, K) blocks of the points horizontally
+            values = np.asarray(values).reshape(n, k, npts, order="F").transpose(2, 0, 1)
+            validity = np.asarray(validity).T
+        self.raise_if_invalid(pts, validity, values)
+        return values
+
+    def raise_if_invalid(self, pts: np.ndarray, validity: np.ndarray, values: np.ndarray) -> None:
+        """Raise :class:`ValidityError` naming the first point of ``pts`` ``(N, n)`` whose validity ``(N, c)``
+        has an entry ≤ 0 or whose values ``(N, ...)`` are not finite."""
+        if validity.size:
+            bad = ~(validity > 0)
+            if bad.any():
+                i, j = np.argwhere(bad)[0]
+                name, (_, text) = list(self._validity.items())[j]
+                raise ValidityError(
+                    f"the state {self.format_point(pts[i])} is outside the validity of model {self._name!r}: "
+                    f"condition {name!r} ({text}) is {validity[i, j]:.6g}, it must be > 0"
+                    + (f" ({int(bad.any(axis=1).sum())} of {pts.shape[0]} points fail)" if pts.shape[0] > 1 else "")
+                )
+        finite = np.isfinite(values).all(axis=tuple(range(1, values.ndim)))
+        if not finite.all():
+            i = int(np.argmin(finite))
+            raise ValidityError(
+                f"the fields of {self._name!r} are not finite at the state {self.format_point(pts[i])}: "
+                "the model is singular there (e.g. a singular resistance matrix)"
+            )
+
+    def format_point(self, pt: np.ndarray) -> str:
+        """``(x=1, y=2, ...)`` for a point ``(n,)``."""
+        return "(" + ", ".join(f"{nm}={v:.6g}" for nm, v in zip(self._state_names, pt)) + ")"
+
+    # ------------------------------------------------------------- structure
+    def structure(self) -> tuple[str, str]:
+        """The serialised function ``(x, p) -> (fields..., validity expressions...)`` and its SHA-256 digest.
+
+        Computed once and shared by the copies of the system; the digest
+        identifies the model (cache keys, executors' worker caches).
+        """
+        if self._structure is None:
+            with SYMBOLIC_LOCK:
+                outs = [self._fields[k] for k in self._fields] + [e for e, _ in self._validity.values()]
+                fn = ca.Function(f"{casadi_name(self._name)}_structure", [self._state, self._params], outs)
+                text = fn.serialize()
+            head = repr((self._state_names, self._param_names, tuple(self._fields), tuple(self._validity)))
+            digest = hashlib.sha256((head + "\n" + text).encode()).hexdigest()
+            self._structure = (text, digest)
+        return self._structure
+
+    def set_structure(self, text: str, digest: str) -> None:
+        """Adopt a known serialised structure (a system rebuilt from its pickle: no second serialisation)."""
+        self._structure = (text, digest)
