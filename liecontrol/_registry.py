@@ -19,7 +19,7 @@ from typing import Any
 from ._errors import InvalidInputError, ParameterError, UnknownSystemError
 from ._system import DriftlessSystem
 
-__all__ = ["SystemPlugin", "available_systems", "load_system", "ENTRY_POINT_GROUP"]
+__all__ = ["SystemPlugin", "available_systems", "load_system", "system_plugin", "ENTRY_POINT_GROUP"]
 
 ENTRY_POINT_GROUP = "liecontrol.systems"
 
@@ -54,7 +54,23 @@ def _entry_points() -> dict[str, EntryPoint]:
     return {ep.name: ep for ep in entry_points(group=ENTRY_POINT_GROUP)}
 
 
-def _plugin(name: str) -> SystemPlugin:
+def system_plugin(name: str) -> SystemPlugin:
+    """The registered :class:`SystemPlugin` ``name`` (its builder and description).
+
+    Parameters
+    ----------
+    name : str
+        A name listed by :func:`available_systems`.
+
+    Returns
+    -------
+    SystemPlugin
+
+    Raises
+    ------
+    UnknownSystemError
+        If no system has that name; the message lists the registered ones.
+    """
     eps = _entry_points()
     if name not in eps:
         raise UnknownSystemError(
@@ -74,7 +90,7 @@ def available_systems() -> dict[str, str]:
     out = {}
     for name in sorted(_entry_points()):
         try:
-            out[name] = _plugin(name).description
+            out[name] = system_plugin(name).description
         except Exception as exc:  # a broken plugin must not hide the others
             out[name] = f"(cannot be loaded: {exc})"
     return out
@@ -103,7 +119,7 @@ def load_system(name: str, **params: Any) -> DriftlessSystem:
         If a keyword is neither an option nor a parameter; the message lists
         the valid ones.
     """
-    plugin = _plugin(name)
+    plugin = system_plugin(name)
     options = plugin.options()
     build_kwargs = {k: v for k, v in params.items() if k in options}
     system = plugin.build(**build_kwargs)

@@ -357,10 +357,10 @@ def _timeout(args: argparse.Namespace) -> float | None:
 
 def _builder_option_hint(system_name: str, name: str, numeric: dict[str, Any]) -> str:
     """What a builder option ``name`` does to the parameters (for an error message), or ''."""
-    from ._registry import _plugin
+    from ._registry import system_plugin
 
     try:
-        if name not in _plugin(system_name).options():
+        if name not in system_plugin(system_name).options():
             return ""
         base = load_system(system_name, **numeric)
         value = numeric.get(name)
@@ -466,9 +466,9 @@ def _closed_form_brackets(args: argparse.Namespace) -> None:
     exprs = _parametrised(system, args.keep, exprs)
     for k in exprs:
         if k not in param_names:
-            from ._registry import _plugin
+            from ._registry import system_plugin
 
-            if k in _plugin(args.system).options():
+            if k in system_plugin(args.system).options():
                 raise _UsageError(f"--param {k}: {k!r} is an option of the system's builder and takes a number, "
                                   f"got {exprs[k]!r}")
             raise _UsageError(
