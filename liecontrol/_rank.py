@@ -127,7 +127,8 @@ class RankReport:
             text += f" [close decision: {self.close_reason}]"
         return text
 
-    def _point_dict(self) -> dict[str, float]:
+    def point_dict(self) -> dict[str, float]:
+        """The point as ``{state name: value}``."""
         return {nm: float(v) for nm, v in zip(self.state_names, self.point)}
 
     # ------------------------------------------------------------- output
@@ -138,7 +139,7 @@ class RankReport:
             "schema": SCHEMA,
             "system": self.system,
             "params": dict(self.params),
-            "point": self._point_dict(),
+            "point": self.point_dict(),
             "dimension": self.dimension,
             "rank": self.rank,
             "growth_vector": list(self.growth_vector),
@@ -173,66 +174,17 @@ class RankReport:
         kwargs.setdefault("ensure_ascii", False)
         return json.dumps(self.to_dict(), **kwargs)
 
-    def _rows(self) -> list[tuple[str, str, str, str, str]]:
-        spanning = set(self.spanning)
-        rows = []
-        for w, val in zip(self.words, self.word_values):
-            rows.append(
-                (
-                    str(word_depth(parse_word(w))),
-                    w,
-                    "[" + ", ".join(f"{v + 0.0:.6g}" for v in val) + "]",
-                    f"{np.linalg.norm(val):.3g}",
-                    "yes" if w in spanning else "",
-                )
-            )
-        return rows
-
-    def _header(self) -> str:
-        pt = ", ".join(f"{k}={v:.6g}" for k, v in self._point_dict().items())
-        return f"rank test of {self.system!r} at ({pt})"
-
-    def _params_text(self) -> str:
-        return ", ".join(f"{k}={v:.6g}" for k, v in self.params.items()) or "(none)"
-
-    def _summary_lines(self) -> list[str]:
-        sv = ", ".join(f"{s:.3g}" for s in self.singular_values)
-        return [
-            f"growth vector: ({', '.join(map(str, self.growth_vector))}); rank {self.rank} of {self.dimension}; "
-            f"step {self.step if self.step is not None else '—'}",
-            f"normalised singular values (depth ≤ {self.depth}): {sv}; smallest of the spanning set "
-            f"{self.min_singular_value:.3g}; tol {self.tol:.1e}",
-            f"verdict: {self.verdict}",
-            f"decision: {self._decision_text()}",
-        ]
-
-    def _decision_text(self) -> str:
-        if self.decision == "numeric":
-            return "numeric (floating point, relative tolerance tol; rank_test(..., exact=True) for a proof)"
-        return f"{self.decision} — {self.certificate}" if self.certificate else self.decision
-
     def __str__(self) -> str:
-        head = ("depth", "word", "value", "norm", "basis")
-        rows = [head, *self._rows()]
-        widths = [max(len(r[i]) for r in rows) for i in range(len(head))]
-        table = [
-            "  ".join(cell.ljust(w) for cell, w in zip(r, widths)).rstrip() for r in rows
-        ]
-        table.insert(1, "  ".join("-" * w for w in widths))
-        return "\n".join(
-            [self._header(), f"parameters: {self._params_text()}", "", *table, "", *self._summary_lines()]
-        )
+        """The plain-text report (:func:`liecontrol.report.rank_text`)."""
+        from .report._rank_text import rank_text  # rendering lives in report/
+
+        return rank_text(self)
 
     def to_markdown(self) -> str:
-        """A Markdown report: the point, parameters, a table of words and the verdict."""
-        lines = [f"## {self._header()}", "", f"Parameters: {self._params_text()}", ""]
-        lines.append("| depth | word | value | norm | in basis |")
-        lines.append("|---:|:---|:---|---:|:---:|")
-        for d, w, v, nrm, b in self._rows():
-            lines.append(f"| {d} | `{w}` | {v} | {nrm} | {'✓' if b else ''} |")
-        lines.append("")
-        lines.extend(f"- {line}" for line in self._summary_lines())
-        return "\n".join(lines) + "\n"
+        """A Markdown report: the point, parameters, a table of words and the verdict (:func:`liecontrol.report.rank_markdown`)."""
+        from .report._rank_text import rank_markdown
+
+        return rank_markdown(self)
 
 
 def pivot(
