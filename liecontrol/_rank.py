@@ -433,7 +433,7 @@ class _Plan:
     bounds: tuple[int, ...]  # cumulative[k-1] = words[: bounds[k]]
 
 
-def _plan(system: DriftlessSystem, top: int) -> _Plan:
+def rank_plan(system: DriftlessSystem, top: int) -> _Plan:
     plans = system.evaluator.memo("rank_plans", dict)
     plan = plans.get(top)
     if plan is None:
@@ -465,7 +465,7 @@ def _numeric_rank_test(
     once; deeper levels, when the rank is still short, one call each.
     """
     n = system.dimension
-    plan = _plan(system, top)
+    plan = rank_plan(system, top)
     pts = point.reshape(1, n)
     pmat = np.array([param_values[k] for k in system.param_names], dtype=float).reshape(-1, 1)
 

@@ -165,7 +165,7 @@ class _Simulator:
         return call
 
 
-def _simulator(system: DriftlessSystem, rtol: float, atol: float, points: int, jit: bool = False) -> _Simulator:
+def simulator(system: DriftlessSystem, rtol: float, atol: float, points: int, jit: bool = False) -> _Simulator:
     cache = system.evaluator.memo("simulators", dict)
     key = (rtol, atol, points, bool(jit))
     if key not in cache:
@@ -270,7 +270,7 @@ def simulate(
         pmat = np.repeat(pmat, N, axis=1)
     system.evaluator.values(system.field_names, pts, pmat)  # the initial states must be valid (raises ValidityError)
 
-    sim = _simulator(system, rtol, atol, int(points), jit)
+    sim = simulator(system, rtol, atol, int(points), jit)
     K = strokes[0].n_segments
     U = np.hstack([s.controls.T for s in strokes])  # (m, N·K)
     T = np.hstack([s.durations[None, :] for s in strokes])  # (1, N·K)

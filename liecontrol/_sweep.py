@@ -28,8 +28,8 @@ import numpy as np
 
 from ._checks import check_system, positive_int, unit_interval
 from ._errors import InvalidInputError, LieControlError, OptionalDependencyError, ParameterError, ValidityError
-from ._rank import _plan, CLOSE_FACTOR, DEFAULT_TOL
-from ._simulate import WATCH_POINTS, SimulationError, _simulator, simulate
+from ._rank import CLOSE_FACTOR, DEFAULT_TOL, rank_plan
+from ._simulate import WATCH_POINTS, SimulationError, simulate, simulator
 from ._stroke import Stroke
 from ._system import DriftlessSystem, rebuild_system
 from ._threads import SYMBOLIC_LOCK, single_threaded
@@ -262,7 +262,7 @@ def _rank_chunk(
     on all points at once (a loop over candidates, not over points).
     """
     npts, n = pts.shape
-    plan = _plan(system, top)
+    plan = rank_plan(system, top)
     levels = list(plan.levels)
     first = top if not adaptive else plan.first
     block: np.ndarray | None = None
@@ -376,7 +376,7 @@ def _rank_chunk(
 def _prepare_simulation(system: DriftlessSystem, n_segments: int, npts: int, jit: bool = False) -> None:
     """Build (under the symbolic lock) every function :func:`simulate` will use for this batch."""
     with SYMBOLIC_LOCK:
-        sim = _simulator(system, _RTOL, _ATOL, WATCH_POINTS, jit)
+        sim = simulator(system, _RTOL, _ATOL, WATCH_POINTS, jit)
         sim.stroke_function(n_segments, npts)
         system.evaluator.function(system.field_names)
         if npts > 1:
