@@ -48,7 +48,7 @@ from ._words import word_depth as word_depth
 from .report import rank_report as rank_report  # noqa: E402  (the report package imports liecontrol lazily)
 from .report import stroke_report as stroke_report  # noqa: E402
 
-__version__ = "0.1.0"
+from ._version import __version__ as __version__  # noqa: E402
 
 _SYMBOLIC = (
     "ClosedForm",
@@ -69,6 +69,11 @@ def __getattr__(name: str):
 
         return getattr(_symbolic, name)
     raise AttributeError(f"module 'liecontrol' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    """The module's names, the lazily imported symbolic layer included."""
+    return sorted(set(globals()) | set(_SYMBOLIC))
 
 __all__ = [
     "DriftlessSystem",

@@ -50,6 +50,18 @@ def signature(stroke: Stroke, order: int) -> dict[tuple[int, ...], float]:
     ``S_{(i1, …, ik)} = ∫_{0<t1<…<tk<T} u_{i1}(t1) … u_{ik}(tk) dt``, computed
     exactly as the product, in chronological order, of the truncated tensor
     exponentials ``exp(τ_j u_j)`` of the segments (Chen's identity).
+
+    Parameters
+    ----------
+    stroke : Stroke
+        The piecewise-constant control.
+    order : int
+        Longest word.
+
+    Returns
+    -------
+    dict of tuple of int to float
+        ``S_w`` by word (tuples of input indices), lengths 1 … ``order``.
     """
     m = stroke.n_inputs
     # levels[k] has shape (m,)*k ; level 0 is the scalar 1

@@ -169,7 +169,13 @@ class RankReport:
         }
 
     def to_json(self, **kwargs: Any) -> str:
-        """The :meth:`to_dict` dictionary as JSON text (``kwargs`` go to :func:`json.dumps`)."""
+        """The :meth:`to_dict` dictionary as JSON text.
+
+        Parameters
+        ----------
+        **kwargs
+            Passed to :func:`json.dumps` (default ``indent=2``, ``ensure_ascii=False``).
+        """
         kwargs.setdefault("indent", 2)
         kwargs.setdefault("ensure_ascii", False)
         return json.dumps(self.to_dict(), **kwargs)

@@ -96,7 +96,13 @@ class Stroke:
         return self.durations @ self.controls
 
     def is_closed(self, tol: float = 1e-12) -> bool:
-        """True when ``∫ u dt = 0`` (to ``tol`` relative to ``∫ |u| dt``): the shape returns to its start."""
+        """True when ``∫ u dt = 0`` (to ``tol`` relative to ``∫ |u| dt``): the shape returns to its start.
+
+        Parameters
+        ----------
+        tol : float
+            Relative tolerance.
+        """
         scale = float(self.durations @ np.abs(self.controls).sum(axis=1))
         return bool(np.abs(self.net_input).max() <= tol * max(scale, 1e-300))
 
@@ -106,7 +112,13 @@ class Stroke:
         return float(self.durations @ (self.controls**2).sum(axis=1))
 
     def control_at(self, t: float | np.ndarray) -> np.ndarray:
-        """The control at time(s) ``t`` (right-continuous), shape ``(m,)`` or ``(len(t), m)``."""
+        """The control at time(s) ``t`` (right-continuous), shape ``(m,)`` or ``(len(t), m)``.
+
+        Parameters
+        ----------
+        t : float or numpy.ndarray
+            Time(s) from the start of the stroke.
+        """
         t_arr = np.atleast_1d(np.asarray(t, dtype=float))
         idx = np.clip(np.searchsorted(self.switch_times, t_arr, side="right") - 1, 0, self.n_segments - 1)
         out = self.controls[idx]
@@ -137,18 +149,35 @@ class Stroke:
         return Stroke(self.durations[::-1].copy(), -self.controls[::-1], self.inputs)
 
     def scaled(self, amplitude: float) -> "Stroke":
-        """Controls multiplied by ``amplitude`` (same durations)."""
+        """Controls multiplied by ``amplitude`` (same durations).
+
+        Parameters
+        ----------
+        amplitude : float
+        """
         return Stroke(self.durations, float(amplitude) * self.controls, self.inputs)
 
     def retimed(self, factor: float) -> "Stroke":
-        """Durations multiplied by ``factor`` and controls divided by it: the same path at another speed."""
+        """Durations multiplied by ``factor`` and controls divided by it: the same path at another speed.
+
+        Parameters
+        ----------
+        factor : float
+            Must be > 0.
+        """
         factor = float(factor)
         if not factor > 0:
             raise InvalidInputError(f"`factor` must be positive, got {factor}")
         return Stroke(self.durations * factor, self.controls / factor, self.inputs)
 
     def simplified(self, tol: float = 0.0) -> "Stroke":
-        """Merge adjacent segments with equal controls (durations add); drop segments with zero control."""
+        """Merge adjacent segments with equal controls (durations add); drop segments with zero control.
+
+        Parameters
+        ----------
+        tol : float
+            Controls within ``tol`` (absolute) count as equal, and as zero.
+        """
         d, u = [], []
         for dk, uk in zip(self.durations, self.controls):
             if np.abs(uk).max() <= tol:
@@ -163,7 +192,12 @@ class Stroke:
         return Stroke(d, np.array(u), self.inputs)
 
     def for_system(self, system: DriftlessSystem) -> "Stroke":
-        """Check that the stroke fits ``system`` (number and names of inputs); return it."""
+        """Check that the stroke fits ``system`` (number and names of inputs); return it.
+
+        Parameters
+        ----------
+        system : DriftlessSystem
+        """
         if self.n_inputs != system.n_inputs:
             raise InvalidInputError(
                 f"the stroke has {self.n_inputs} inputs but {system.name!r} has {system.n_inputs} fields "

@@ -400,6 +400,20 @@ class DriftlessSystem:
         """Return a copy whose parameter defaults are updated with ``values``.
 
         The copy shares the symbolic expressions and the compiled functions.
+
+        Parameters
+        ----------
+        **values : float
+            New defaults by parameter name.
+
+        Returns
+        -------
+        DriftlessSystem
+
+        Raises
+        ------
+        ParameterError
+            If a name is not a parameter or a value is not a finite number.
         """
         unknown = sorted(set(values) - set(self._param_names))
         if unknown:
@@ -501,7 +515,16 @@ class DriftlessSystem:
         return pts, single
 
     def format_point(self, point: Any) -> str:
-        """The point ``(n,)`` as ``(x=1, y=2, ...)`` with the state names (6 significant digits)."""
+        """The point as ``(x=1, y=2, ...)`` with the state names (6 significant digits).
+
+        Parameters
+        ----------
+        point : array_like, shape (n,)
+
+        Returns
+        -------
+        str
+        """
         return self._evaluator.format_point(np.asarray(point, dtype=float))
 
     # ------------------------------------------------------------------ brackets
@@ -524,7 +547,17 @@ class DriftlessSystem:
     def canonical_words(self, words: Word | Sequence[Word]) -> tuple[tuple[str, ...], bool]:
         """Canonical strings of ``words`` and whether a single word was given.
 
-        A string or a tuple is one word; a list (or other sequence) is a list of words.
+        Parameters
+        ----------
+        words : str, tuple or sequence of them
+            A string or a tuple is one word; a list (or other sequence) is a list of words.
+
+        Returns
+        -------
+        key : tuple of str
+            The canonical words (``"[f,[f,g]]"``, no spaces), the key of the compiled functions.
+        single : bool
+            True when one word was given.
         """
         single = isinstance(words, (str, tuple))
         seq = (words,) if single else tuple(words)
@@ -538,6 +571,15 @@ class DriftlessSystem:
         ``values[:, k]`` is the bracket ``words[k]``; ``validity[j]`` is the
         smallest entry of the ``j``-th validity condition. Built once per set
         of words (common subexpressions eliminated) and cached.
+
+        Parameters
+        ----------
+        words : str, tuple or sequence of them
+            One word or a list of ``K`` words.
+
+        Returns
+        -------
+        casadi.Function
         """
         key, _ = self.canonical_words(words)
         return self._evaluator.function(key)
@@ -548,6 +590,24 @@ class DriftlessSystem:
 
         Parameters not in ``params`` take their defaults; a value may be a
         scalar or an array of shape ``(N,)`` for a batch.
+
+        Parameters
+        ----------
+        params : mapping of str to float or array (N,), or None
+            Parameter values by name.
+        n : int, optional
+            The batch size already implied by the points (the arrays must match it).
+
+        Returns
+        -------
+        matrix : numpy.ndarray, shape (p, N) or (p, 1)
+        batch : int or None
+            ``N`` when a batch is implied, else None.
+
+        Raises
+        ------
+        ParameterError
+            On unknown names, non-finite values or arrays of inconsistent lengths.
         """
         if not params:
             if params is not None and not isinstance(params, Mapping):
@@ -662,17 +722,35 @@ class DriftlessSystem:
         """The bracket ``word`` at a configuration in exact closed form: :func:`liecontrol.closed_form` for this system.
 
         ``system.closed_form("[h_m,h_p]", at={...}, keep=[...])`` is
-        ``liecontrol.closed_form(system, "[h_m,h_p]", at={...}, keep=[...])``
-        (keywords ``at``, ``params``, ``keep``, ``simplify``, ``det``,
-        ``verify``, ``timeout``); returns a :class:`liecontrol.ClosedForm`.
+        ``liecontrol.closed_form(system, "[h_m,h_p]", at={...}, keep=[...])``.
         SymPy is imported on first use.
+
+        Parameters
+        ----------
+        word : str, tuple or sequence of them
+            The bracket word(s).
+        **kwargs
+            The keywords of :func:`liecontrol.closed_form`: ``at``, ``params``,
+            ``keep``, ``simplify``, ``det``, ``verify``, ``timeout``.
+
+        Returns
+        -------
+        ClosedForm
         """
         from ._symbolic import closed_form
 
         return closed_form(self, word, **kwargs)
 
     def check_validity(self, at: Any, params: Mapping[str, Any] | None = None) -> None:
-        """Raise :class:`ValidityError` unless every point of ``at`` satisfies the validity conditions."""
+        """Raise :class:`ValidityError` unless every point of ``at`` satisfies the validity conditions.
+
+        Parameters
+        ----------
+        at : array_like, shape (n,) or (N, n), or mapping
+            The point(s), as in :meth:`evaluate`.
+        params : mapping, optional
+            Parameter values, as in :meth:`evaluate`.
+        """
         self.evaluate_canonical(self.field_names, at, params)
 
 

@@ -138,14 +138,26 @@ def _tree_from_tuple(item: object, whole: object) -> Tree:
 
 
 def format_word(tree: Tree) -> str:
-    """Write a canonical tree as a string ``"[f,[f,g]]"`` (no spaces)."""
+    """Write a canonical tree as a string ``"[f,[f,g]]"`` (no spaces).
+
+    Parameters
+    ----------
+    tree : str or tuple
+        A field name or a nested pair of trees (as :func:`parse_word` returns).
+    """
     if isinstance(tree, str):
         return tree
     return f"[{format_word(tree[0])},{format_word(tree[1])}]"
 
 
 def word_depth(tree: Tree) -> int:
-    """Number of letters of a word: 1 for a field, 2 for ``[f,g]``, 3 for ``[f,[f,g]]``."""
+    """Number of letters of a word: 1 for a field, 2 for ``[f,g]``, 3 for ``[f,[f,g]]``.
+
+    Parameters
+    ----------
+    tree : str or tuple
+        A parsed word (:func:`parse_word`).
+    """
     if isinstance(tree, str):
         return 1
     return word_depth(tree[0]) + word_depth(tree[1])

@@ -327,6 +327,13 @@ def _html(
 def rank_figures(system: DriftlessSystem, report: RankReport) -> dict[str, bytes]:
     """The figures of the HTML rank report as PNG files' contents.
 
+    Parameters
+    ----------
+    system : DriftlessSystem
+        The system of the test.
+    report : RankReport
+        The result of :func:`liecontrol.rank_test` on it.
+
     Returns
     -------
     dict of str to bytes

@@ -19,7 +19,17 @@ DRAG_LAWS: dict[str, type[DragLaw]] = {
 
 
 def drag_law(law: str | DragLaw) -> DragLaw:
-    """A drag law from its name (``'free'``, ``'wall'``, ``'wall-linearized'``) or a :class:`DragLaw` instance."""
+    """A drag law from its name or a :class:`DragLaw` instance (or subclass).
+
+    Parameters
+    ----------
+    law : str or DragLaw
+        ``'free'``, ``'wall'``, ``'wall-linearized'``, or a law object.
+
+    Returns
+    -------
+    DragLaw
+    """
     if isinstance(law, DragLaw):
         return law
     if isinstance(law, type) and issubclass(law, DragLaw):

@@ -42,10 +42,40 @@ class DragLaw(ABC):
 
     @abstractmethod
     def coefficients(self, d: ca.SX, y: ca.SX, p: Mapping[str, ca.SX]) -> tuple[ca.SX, ca.SX]:
-        """``(C_perp, C_par)`` at distance ``d`` from the wall (reference point at distance ``y``)."""
+        """``(C_perp, C_par)`` at distance ``d`` from the wall (reference point at distance ``y``).
+
+        Parameters
+        ----------
+        d : casadi.SX
+            Distance of the point of the filament from the wall (scalar or column).
+        y : casadi.SX
+            Distance of the swimmer's reference point from the wall (for laws linearised about it).
+        p : mapping of str to casadi.SX
+            The model parameters by name (the symbols of :meth:`parameters`).
+
+        Returns
+        -------
+        (casadi.SX, casadi.SX)
+            The normal and tangential coefficients, shaped like ``d``.
+        """
 
     def validity(self, ends: ca.SX, y: ca.SX, p: Mapping[str, ca.SX]) -> dict[str, tuple[ca.SX, str]]:
-        """Named validity conditions on the end-point distances ``ends`` (column); default none."""
+        """Named validity conditions on the end-point distances ``ends`` (column); default none.
+
+        Parameters
+        ----------
+        ends : casadi.SX, shape (m, 1)
+            Distances of the link end points from the wall.
+        y : casadi.SX
+            Distance of the swimmer's reference point from the wall.
+        p : mapping of str to casadi.SX
+            The model parameters by name.
+
+        Returns
+        -------
+        dict of str to (casadi.SX, str)
+            Condition name -> (expression whose every entry must be > 0, description).
+        """
         return {}
 
     def __repr__(self) -> str:
