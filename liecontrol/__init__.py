@@ -12,9 +12,15 @@ from ._bases import lyndon_basis as lyndon_basis
 from ._bases import witt_dimension as witt_dimension
 from ._errors import InvalidInputError as InvalidInputError
 from ._errors import LieControlError as LieControlError
+from ._errors import OptionalDependencyError as OptionalDependencyError
 from ._errors import ParameterError as ParameterError
+from ._errors import SimplificationTimeout as SimplificationTimeout
+from ._errors import SimulationError as SimulationError
+from ._errors import SteeringError as SteeringError
+from ._errors import SymbolicError as SymbolicError
 from ._errors import SystemDefinitionError as SystemDefinitionError
 from ._errors import UnknownSystemError as UnknownSystemError
+from ._errors import UnsupportedOperationError as UnsupportedOperationError
 from ._errors import ValidityError as ValidityError
 from ._errors import WordError as WordError
 from ._predict import predict as predict
@@ -24,20 +30,18 @@ from ._rank import rank_test as rank_test
 from ._registry import SystemPlugin as SystemPlugin
 from ._registry import available_systems as available_systems
 from ._registry import load_system as load_system
-from ._simulate import SimulationError as SimulationError
 from ._simulate import SimulationResult as SimulationResult
 from ._simulate import simulate as simulate
 from ._stroke import Stroke as Stroke
 from ._stroke import commutator_stroke as commutator_stroke
 from ._synthesis import SteerResult as SteerResult
-from ._synthesis import SteeringError as SteeringError
 from ._synthesis import SynthesisResult as SynthesisResult
 from ._synthesis import steer as steer
 from ._synthesis import synthesize as synthesize
+from ._evaluation import Evaluator as Evaluator
 from ._loci import LocusPoint as LocusPoint
 from ._loci import LocusResult as LocusResult
 from ._loci import singular_locus as singular_locus
-from ._sweep import OptionalDependencyError as OptionalDependencyError
 from ._sweep import SweepResult as SweepResult
 from ._sweep import sweep as sweep
 from ._system import DriftlessSystem as DriftlessSystem
@@ -52,8 +56,6 @@ from ._version import __version__ as __version__  # noqa: E402
 
 _SYMBOLIC = (
     "ClosedForm",
-    "SimplificationTimeout",
-    "SymbolicError",
     "bracket_sympy",
     "closed_form",
     "closed_form_locus",
@@ -77,6 +79,7 @@ def __dir__() -> list[str]:
 
 __all__ = [
     "DriftlessSystem",
+    "Evaluator",
     "RankReport",
     "LocusPoint",
     "LocusResult",
@@ -121,6 +124,7 @@ __all__ = [
     "SymbolicError",
     "SystemDefinitionError",
     "UnknownSystemError",
+    "UnsupportedOperationError",
     "ValidityError",
     "WordError",
 ]
