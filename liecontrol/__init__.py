@@ -19,10 +19,16 @@ from ._errors import SimulationError as SimulationError
 from ._errors import SteeringError as SteeringError
 from ._errors import SymbolicError as SymbolicError
 from ._errors import SystemDefinitionError as SystemDefinitionError
+from ._errors import UnknownPaperError as UnknownPaperError
 from ._errors import UnknownSystemError as UnknownSystemError
 from ._errors import UnsupportedOperationError as UnsupportedOperationError
 from ._errors import ValidityError as ValidityError
 from ._errors import WordError as WordError
+from ._papers import Claim as Claim
+from ._papers import PaperPlugin as PaperPlugin
+from ._papers import PaperResult as PaperResult
+from ._papers import available_papers as available_papers
+from ._papers import load_paper as load_paper
 from ._predict import predict as predict
 from ._predict import signature as signature
 from ._rank import RankReport as RankReport
@@ -124,6 +130,12 @@ __all__ = [
     "SymbolicError",
     "SystemDefinitionError",
     "UnknownSystemError",
+    "UnknownPaperError",
+    "Claim",
+    "PaperPlugin",
+    "PaperResult",
+    "available_papers",
+    "load_paper",
     "UnsupportedOperationError",
     "ValidityError",
     "WordError",

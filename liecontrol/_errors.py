@@ -9,7 +9,7 @@ The hierarchy, and what the command line does with each:
     command line exits with status 2.
 
     - :class:`SystemDefinitionError`, :class:`WordError`, :class:`ParameterError`,
-      :class:`UnknownSystemError` (also a :class:`LookupError`),
+      :class:`UnknownSystemError`, :class:`UnknownPaperError` (also :class:`LookupError`),
       :class:`ValidityError` (a state outside the model's validity).
     - :class:`SymbolicError` — a symbolic computation cannot be done as asked;
       :class:`UnsupportedOperationError` — an operation without an exact counterpart.
@@ -35,6 +35,7 @@ __all__ = [
     "WordError",
     "ParameterError",
     "UnknownSystemError",
+    "UnknownPaperError",
     "ValidityError",
     "SymbolicError",
     "UnsupportedOperationError",
@@ -67,6 +68,10 @@ class ParameterError(InvalidInputError):
 
 class UnknownSystemError(InvalidInputError, LookupError):
     """No registered system has the requested name."""
+
+
+class UnknownPaperError(InvalidInputError, LookupError):
+    """No registered paper reproduction has the requested name (or none, or several when no name is given)."""
 
 
 class ValidityError(InvalidInputError):
