@@ -18,6 +18,7 @@ nav:
       - Strokes, simulation, synthesis: strokes.md
       - Maps, sweeps, singular loci: maps.md
   - Reference:
+      - Architecture: architecture.md
       - Command line: cli.md
       - Python API: api.md
       - Report JSON schema: report-schema.md

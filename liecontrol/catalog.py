@@ -15,10 +15,10 @@ References
 
 from __future__ import annotations
 
-import numbers
 
 import casadi as ca
 
+from ._checks import check_int
 from ._errors import ParameterError
 from ._registry import SystemPlugin
 from ._system import DriftlessSystem
@@ -83,9 +83,7 @@ def chained(n: int = 4) -> DriftlessSystem:
     n : int, default 4
         Number of states, ``n ≥ 2``. Growth vector ``(2, 3, …, n)`` everywhere.
     """
-    if isinstance(n, bool) or not isinstance(n, numbers.Real) or int(n) != n or n < 2:
-        raise ParameterError(f"`n` (number of states of the chained form) must be an integer >= 2, got {n!r}")
-    n = int(n)
+    n = check_int(n, "n", 2, what="number of states of the chained form", integral_float=True, error=ParameterError)
     s = ca.SX.sym("s", n)
     g1 = ca.vertcat(1, 0, *[s[k - 1] for k in range(2, n)])
     g2 = ca.vertcat(0, 1, *([0] * (n - 2)))

@@ -33,6 +33,7 @@ import casadi as ca
 import numpy as np
 
 from liecontrol import DriftlessSystem, ParameterError
+from liecontrol.checks import check_int
 
 from .drag import DragLaw, drag_law
 
@@ -52,14 +53,7 @@ The linearised law's integrands are cubics: 2 nodes are exact.
 
 def check_n_links(n_links: object) -> int:
     """``n_links`` as an int, or a :class:`~liecontrol.ParameterError` unless it is an integer ≥ 2."""
-    if (
-        isinstance(n_links, bool)
-        or not isinstance(n_links, (int, np.integer, float))
-        or int(n_links) != n_links
-        or n_links < 2
-    ):
-        raise ParameterError(f"`N` (number of links) must be an integer >= 2, got {n_links!r}")
-    return int(n_links)
+    return check_int(n_links, "N", 2, what="number of links", integral_float=True, error=ParameterError)
 
 
 @dataclass(frozen=True)
@@ -107,8 +101,7 @@ class LinkChain:
         name: str | None = None,
     ) -> None:
         n_links = check_n_links(n_links)
-        if isinstance(nodes, bool) or not isinstance(nodes, (int, np.integer)) or nodes < 2:
-            raise ParameterError(f"`nodes` (Gauss–Legendre nodes per link) must be an integer >= 2, got {nodes!r}")
+        nodes = check_int(nodes, "nodes", 2, what="Gauss–Legendre nodes per link", error=ParameterError)
         self.n_links = N = int(n_links)
         self.nodes = int(nodes)
         self.drag = drag_law(drag)

@@ -67,12 +67,11 @@ References
 
 from __future__ import annotations
 
-import math
-import numbers
 
 import casadi as ca
 
 from liecontrol import DriftlessSystem, ParameterError, SystemPlugin
+from liecontrol.checks import check_positive
 
 __all__ = ["three_sphere", "THREE_SPHERE", "DEFAULT_A", "DEFAULT_MU"]
 
@@ -82,12 +81,7 @@ DEFAULT_MU = 1.0
 
 def _positive(value: object, name: str, what: str) -> float:
     """``value`` as a finite float > 0, or :class:`ParameterError` naming ``name``."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ParameterError(f"`{name}` ({what}) must be a real number, got {value!r}")
-    v = float(value)
-    if not math.isfinite(v) or v <= 0:
-        raise ParameterError(f"`{name}` ({what}) must be finite and > 0, got {value!r}")
-    return v
+    return check_positive(value, name, what=what, error=ParameterError)
 
 
 def three_sphere(
