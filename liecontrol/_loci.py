@@ -14,8 +14,8 @@ from scipy.optimize import brentq, minimize_scalar
 from ._bases import hall_basis
 from ._checks import check_system, positive_int, unit_interval
 from ._errors import InvalidInputError, ValidityError
+from ._grid import evaluate_masked, parse_grid
 from ._rank import DEFAULT_TOL, RankReport, rank_test
-from ._sweep import _evaluate_masked, _parse_grid
 from ._system import DriftlessSystem
 from ._words import parse_word, word_depth
 
@@ -70,7 +70,15 @@ class LocusPoint:
         return self.report.bracket_generating
 
     def to_dict(self) -> dict[str, Any]:
-        """A JSON-serialisable dictionary."""
+        """A JSON-serialisable dictionary.
+
+        Returns
+        -------
+        dict
+            ``coordinates``, ``state`` (by state name), ``params``,
+            ``value``, ``rank``, ``growth_vector``, ``step``, ``restoring``
+            and ``restored``.
+        """
         return {
             "coordinates": dict(self.coordinates),
             "state": dict(zip(self.report.state_names, map(float, self.state))),
@@ -167,33 +175,20 @@ class LocusResult:
         return text + ")"
 
     def __str__(self) -> str:
-        grid = " × ".join(f"{nm} in [{v.min():.6g}, {v.max():.6g}] ({v.size})" for nm, v in self.axes.items())
-        lines = [
-            f"singular locus of {self.system!r} at depth {self.depth} over {grid}",
-            f"measure: {self.measure} of {', '.join(self.words)}",
-        ]
-        if self.point:
-            lines.append("at " + ", ".join(f"{k}={v:.6g}" for k, v in self.point.items()))
-        if not self.points:
-            lines.append(f"no point where the rank at depth {self.depth} drops below {self.dimension}")
-        for p in self.points:
-            where = ", ".join(f"{k}={v:.12g}" for k, v in p.coordinates.items())
-            restore = (
-                f"restored at depth {p.step} by {', '.join(p.restoring)}"
-                if p.restored
-                else f"not restored up to depth {p.report.depth}"
-            )
-            lines.append(
-                f"  {where}: rank {p.rank} at depth {self.depth}, growth ({', '.join(map(str, p.growth))}); {restore}"
-            )
-        if self.invalid_points:
-            lines.append(f"{self.invalid_points} sampled point(s) lie outside the model's validity")
-        if self.discarded:
-            lines.append(f"{self.discarded} candidate(s) discarded (full rank there, or outside the validity)")
-        return "\n".join(lines)
+        """The located points as text, one line each (:func:`liecontrol.report.locus_text`)."""
+        from .report import locus_text  # rendering lives in report/
+
+        return locus_text(self)
 
     def to_dict(self) -> dict[str, Any]:
-        """A JSON-serialisable dictionary (schema ``liecontrol.singular-locus/1``); NaN becomes ``None``."""
+        """A JSON-serialisable dictionary (schema ``liecontrol.singular-locus/1``); NaN becomes ``None``.
+
+        Returns
+        -------
+        dict
+            The fields of the result (``values`` as nested lists) and
+            ``points``, each as :meth:`LocusPoint.to_dict`.
+        """
         vals = np.where(np.isfinite(self.values), self.values, None).tolist()
         return json.loads(
             json.dumps(
@@ -302,7 +297,7 @@ def singular_locus(
     validity are skipped (NaN in ``values``).
     """
     check_system(system)
-    grid = _parse_grid(system, over, at, params, max_axes=2)
+    grid = parse_grid(system, over, at, params, max_axes=2)
     k = positive_int(depth, "depth")
     extra = positive_int(extra_depth, "extra_depth")
     tol_v = DEFAULT_TOL if tol is None else unit_interval(tol, "tol", " (a relative tolerance, e.g. 1e-8)")
@@ -323,7 +318,7 @@ def singular_locus(
         )
     kind = ("det" if len(words) == n else "svd") if measure == "auto" else measure
 
-    vals, ok = _evaluate_masked(system, words, grid.points, grid.pmat)  # (N, K, n)
+    vals, ok = evaluate_masked(system, words, grid.points, grid.pmat)  # (N, K, n)
     if not ok.any():
         raise InvalidInputError(
             f"every sampled point of `over` lies outside the validity of {system.name!r}; choose another slice"

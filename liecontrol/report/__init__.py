@@ -9,15 +9,20 @@ numpy; HTML draws its figures with matplotlib (``pip install
 documented in :mod:`liecontrol.report._schema` and ``docs/report-schema.md``.
 ``rank_report(..., closed_forms=...)`` adds the spanning brackets in closed
 form (LaTeX; in HTML drawn by matplotlib's mathtext).
+:func:`sweep_figure` draws a :class:`~liecontrol.SweepResult` (what its
+``plot`` saves) and :func:`locus_text` writes a
+:class:`~liecontrol.LocusResult` as text (its ``str``).
 """
 
 from ._closed_forms import CLOSED_FORMS_SCHEMA
 from ._figures import MissingDependencyError
 from ._formats import FORMATS
+from ._locus_text import locus_text
 from ._rank_report import rank_figures, rank_report
 from ._schema import REPORT_SCHEMA, STROKE_REPORT_SCHEMA
 from ._singular import SPREAD_RATIO, ReportWarning, near_singular_warnings
 from ._stroke_report import stroke_report
+from ._sweep_figures import sweep_figure
 
 __all__ = [
     "rank_report",
@@ -31,4 +36,6 @@ __all__ = [
     "CLOSED_FORMS_SCHEMA",
     "STROKE_REPORT_SCHEMA",
     "SPREAD_RATIO",
+    "sweep_figure",
+    "locus_text",
 ]

@@ -3,7 +3,7 @@
 The caches are found by walking the system's cache object (``system.evaluator``:
 symbolic brackets, compiled functions, maps, native functions, canonical word
 sets, per-thread callers, simulators and their stroke functions, rank-test
-plans, …), the per-thread system copies of sweeps (``liecontrol._sweep._LOCAL``)
+plans, …), the per-thread system copies of sweeps (``liecontrol._sweep_tasks._LOCAL``)
 and the ``functools`` caches of liecontrol's modules, so that a cache added
 later is counted too. Every test warms up with one call, counts the keys,
 repeats the call 20 times on other points, amplitudes or grid values (same
@@ -61,7 +61,7 @@ def cache_sizes(system: lc.DriftlessSystem) -> dict[str, int]:
     out: dict[str, int] = {}
     seen: set[int] = set()
     _walk_system(system, "system", out, seen)
-    sweep_mod = sys.modules.get("liecontrol._sweep")
+    sweep_mod = sys.modules.get("liecontrol._sweep_tasks")
     local = getattr(getattr(sweep_mod, "_LOCAL", None), "systems", None)
     if local is not None:
         out["sweep copies"] = len(local)

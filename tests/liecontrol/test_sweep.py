@@ -284,15 +284,15 @@ def test_process_and_thread_pools_give_identical_results(wall):
 
 
 def test_thread_workers_use_their_own_copies(heisenberg):
-    from liecontrol import _sweep
+    from liecontrol._sweep_tasks import local_copy
 
     def copy_id(_):
-        return id(_sweep._local_copy(heisenberg))
+        return id(local_copy(heisenberg))
 
     with ThreadPoolExecutor(2) as pool:
         ids = set(pool.map(copy_id, range(2)))
-    main = id(_sweep._local_copy(heisenberg))
-    assert main not in ids and heisenberg is not _sweep._local_copy(heisenberg)
+    main = id(local_copy(heisenberg))
+    assert main not in ids and heisenberg is not local_copy(heisenberg)
 
 
 def test_dask_executor_gives_identical_results(wall):
