@@ -73,9 +73,9 @@ _SYMBOLIC = (
 def __getattr__(name: str):
     """The symbolic layer (SymPy) is imported on first use, so ``import liecontrol`` stays fast."""
     if name in _SYMBOLIC:
-        from . import _symbolic
+        from . import symbolic
 
-        return getattr(_symbolic, name)
+        return getattr(symbolic, name)
     raise AttributeError(f"module 'liecontrol' has no attribute {name!r}")
 
 

@@ -334,7 +334,7 @@ def rank_test(
     (``mpmath.iv``, 53 to 424 bits), that the determinant of the spanning
     words excludes zero (``"certified"``); a numeric rank deficit, or a
     minor whose enclosure contains 0, gives ``"uncertified"`` with the
-    numeric rank. See :mod:`liecontrol._certify`.
+    numeric rank. See :mod:`liecontrol.symbolic`.
     """
     check_system(system)
     tol = DEFAULT_TOL if tol is None else unit_interval(tol, "tol", " (a relative tolerance, e.g. 1e-8)")
@@ -390,11 +390,11 @@ def _exact_rank_test(
     """Replace the numeric decision of ``report`` by an exact or certified one (``rank_test(..., exact=True)``)."""
     import dataclasses
 
-    from . import _certify
+    from . import symbolic
 
     numeric_note = f" (the numeric decision was close: {report.close_reason})" if report.close else ""
     by_depth = _hall_by_depth(system, top)
-    decision = _certify.exact_ranks(system, point, param_values, by_depth, top, adaptive, report.spanning)
+    decision = symbolic.exact_ranks(system, point, param_values, by_depth, top, adaptive, report.spanning)
     if decision is not None:
         if decision.depth != report.depth:
             report = _numeric_rank_test(system, point, param_values, decision.depth, False, tol)
@@ -422,7 +422,7 @@ def _exact_rank_test(
             decision="exact",
             certificate=decision.certificate + numeric_note,
         )
-    decision = _certify.certify_rank(system, point, param_values, report.spanning, report.values)
+    decision = symbolic.certify_rank(system, point, param_values, report.spanning, report.values)
     if decision.decision == "certified":
         return dataclasses.replace(report, close=False, close_reason="", decision="certified",
                                    certificate=decision.certificate + numeric_note)

@@ -737,7 +737,7 @@ class DriftlessSystem:
         -------
         ClosedForm
         """
-        from ._symbolic import closed_form
+        from .symbolic import closed_form
 
         return closed_form(self, word, **kwargs)
 

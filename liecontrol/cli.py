@@ -34,7 +34,7 @@ PAPER_GROUP = "liecontrol.papers"
 
 
 _DEFAULT_TIMEOUT_TEXT = "60"
-"""liecontrol._symbolic.DEFAULT_TIMEOUT, written out so that the help needs no SymPy (a test checks it)."""
+"""liecontrol.symbolic.DEFAULT_TIMEOUT, written out so that the help needs no SymPy (a test checks it)."""
 
 
 class _UsageError(Exception):
@@ -82,26 +82,16 @@ def _assignments(items: Sequence[str] | None, option: str) -> dict[str, int | fl
     return out
 
 
-def _split_top(text: str) -> list[str]:
-    """Split at the commas outside parentheses: ``"a=1,ell=log(2*y/r)"`` → ``["a=1", "ell=log(2*y/r)"]``."""
-    parts, depth, start = [], 0, 0
-    for i, ch in enumerate(text):
-        if ch in "([{":
-            depth += 1
-        elif ch in ")]}":
-            depth = max(depth - 1, 0)
-        elif ch == "," and depth == 0:
-            parts.append(text[start:i])
-            start = i + 1
-    parts.append(text[start:])
-    return [p.strip() for p in parts if p.strip()]
-
-
 def _symbolic_assignments(items: Sequence[str] | None, option: str) -> dict[str, int | float | str]:
-    """Like :func:`_assignments`, but a value that is not a number stays an expression (a string)."""
+    """Like :func:`_assignments`, but a value that is not a number stays an expression (a string).
+
+    Parts are split at the commas outside parentheses (``liecontrol.symbolic.split_top``).
+    """
+    from .symbolic import split_top
+
     out: dict[str, int | float | str] = {}
     for item in items or []:
-        for part in _split_top(item):
+        for part in split_top(item):
             key, sep, value = part.partition("=")
             key, value = key.strip(), value.strip()
             if not sep or not key or not value:
@@ -378,6 +368,16 @@ def _builder_option_hint(system_name: str, name: str, numeric: dict[str, Any]) -
     )
 
 
+def _keep_spec(items: Sequence[str] | None) -> list[Any]:
+    """``--keep`` read by the library's keep-spec reader (one ``KeepItem`` per part), errors as usage errors."""
+    from .symbolic import SymbolicError, normalise_keep
+
+    try:
+        return normalise_keep(items, text=True)
+    except SymbolicError as exc:
+        raise _UsageError(f"--keep: {exc}") from None
+
+
 def _keep_items(
     items: Sequence[str] | None,
     system: Any,
@@ -395,75 +395,39 @@ def _keep_items(
     known = (*system.state_names, *system.param_names)
     names: list[str] = []
     named: dict[str, str] = {}
-    seen: set[str] = set()
-    for item in items or []:
-        for part in _split_top(item):
-            name, sep, expr = part.partition("=")
-            name, expr = name.strip(), expr.strip()
-            if not name.isidentifier() or (sep and not expr):
-                raise _UsageError(f"--keep: expected NAME or NAME=EXPR, got {part!r}")
-            if name in seen:
-                raise _UsageError(f"--keep: {name!r} is given twice")
-            seen.add(name)
-            if sep:
-                if name in known or name in new_symbols:
-                    raise _UsageError(
-                        f"--keep {part}: the name {name!r} of a sub-expression must be new, but it is already a "
-                        f"{'state variable or parameter' if name in known else 'symbol of a --param/--at expression'}"
-                    )
-                named[name] = expr
-            elif name in known:
-                names.append(name)
-            elif name not in new_symbols:
-                # a builder option cannot be kept where values are numbers (rank)
-                hint = _builder_option_hint(registry_name, name, numeric) if expressions else ""
-                news = f"; new symbols of --param/--at expressions: {', '.join(sorted(new_symbols))}" if new_symbols else ""
-                nor = ", nor a new symbol of a --param or --at expression" if expressions else ""
+    for item in _keep_spec(items):
+        name = item.name
+        if item.expression is not None:
+            if name in known or name in new_symbols:
                 raise _UsageError(
-                    f"--keep: {name!r} is neither a state variable nor a parameter of {system.name!r}{nor}{hint}; "
-                    f"the state variables are {', '.join(system.state_names)}, the parameters "
-                    f"{', '.join(system.param_names) or '(none)'}{news}"
+                    f"--keep {item.text}: the name {name!r} of a sub-expression must be new, but it is already a "
+                    f"{'state variable or parameter' if name in known else 'symbol of a --param/--at expression'}"
                 )
+            named[name] = item.expression
+        elif name in known:
+            names.append(name)
+        elif name not in new_symbols:
+            # a builder option cannot be kept where values are numbers (rank)
+            hint = _builder_option_hint(registry_name, name, numeric) if expressions else ""
+            news = f"; new symbols of --param/--at expressions: {', '.join(sorted(new_symbols))}" if new_symbols else ""
+            nor = ", nor a new symbol of a --param or --at expression" if expressions else ""
+            raise _UsageError(
+                f"--keep: {name!r} is neither a state variable nor a parameter of {system.name!r}{nor}{hint}; "
+                f"the state variables are {', '.join(system.state_names)}, the parameters "
+                f"{', '.join(system.param_names) or '(none)'}{news}"
+            )
     return names, named
 
 
-def _parametrised(system: Any, keep: Sequence[str] | None, exprs: dict[str, Any]) -> dict[str, Any]:
-    """Apply the system's declared parametrisation when ``--keep`` names one of its symbols.
-
-    A system may declare ``metadata["parametrisation"] = {"params": {parameter: expression}, "symbols":
-    {symbol: value}}`` (the Purcell swimmers: ``L_0 = lam*L``, ``L_m = L_p = L``). When a plain ``--keep`` name
-    is one of those symbols and not a state variable or parameter, every parameter the user did not set with
-    ``--param`` takes its expression, the symbols not kept their values.
-    """
-    spec = system.metadata.get("parametrisation")
-    if not isinstance(spec, Mapping):
-        return exprs
-    symbols = dict(spec.get("symbols", {}))
-    known = {*system.state_names, *system.param_names}
-    kept = {part.strip() for item in keep or [] for part in _split_top(item) if "=" not in part}
-    wanted = (kept & set(symbols)) - known
-    if not wanted:
-        return exprs
-    import sympy as sp
-
-    values = {sp.Symbol(k): sp.nsimplify(v) for k, v in symbols.items() if k not in kept}
-    out = dict(exprs)
-    for param, expr in dict(spec.get("params", {})).items():
-        if param in system.param_names and param not in out:
-            out[param] = str(sp.sympify(expr, locals={k: sp.Symbol(k) for k in symbols}).xreplace(values))
-    return out
-
-
 def _closed_form_brackets(args: argparse.Namespace) -> None:
-    from ._symbolic import SimplificationTimeout, SymbolicError
     from .report._closed_forms import CLOSED_FORMS_SCHEMA, compute_section, mentioned_names
+    from .symbolic import SimplificationTimeout, SymbolicError, apply_parametrisation
 
     given = _symbolic_assignments(args.param, "--param")
     numeric = {k: v for k, v in given.items() if not isinstance(v, str)}
     exprs = {k: v for k, v in given.items() if isinstance(v, str)}
     system = load_system(args.system, **numeric)
     state_names, param_names = tuple(system.state_names), tuple(system.param_names)
-    exprs = _parametrised(system, args.keep, exprs)
     for k in exprs:
         if k not in param_names:
             from ._registry import system_plugin
@@ -481,6 +445,9 @@ def _closed_form_brackets(args: argparse.Namespace) -> None:
             raise _UsageError(
                 f"--at names unknown state variable {k!r}; the state variables are: {', '.join(state_names)}"
             )
+    keep_spec = _keep_spec(args.keep)
+    # a system's declared parametrisation (metadata["parametrisation"]) when --keep names one of its symbols
+    exprs = apply_parametrisation(system, keep_spec, exprs)
     known = (*state_names, *param_names)
     try:
         in_values = mentioned_names([*exprs.values(), *at.values()], known)
@@ -509,7 +476,7 @@ def _closed_form_brackets(args: argparse.Namespace) -> None:
         )
     timeout = _timeout(args)
     keep_arg: list[Any] = [*keep, named] if named else list(keep)
-    keep_text = [*(p for item in args.keep or [] for p in _split_top(item))]
+    keep_text = [item.text for item in keep_spec]
     try:
         section = compute_section(system, words, at=at, params=exprs, keep=keep_arg, keep_text=keep_text,
                                   det=args.det, timeout=timeout, defaults=defaults, tolerate=False)
@@ -717,29 +684,21 @@ def _cmd_locus(args: argparse.Namespace) -> None:
 
 
 def _cmd_paper(args: argparse.Namespace) -> None:
-    eps = {ep.name: ep for ep in entry_points(group=PAPER_GROUP)}
-    if not eps:
-        raise _UsageError("no paper reproduction is registered (entry-point group 'liecontrol.papers')")
-    name = args.name
-    if name is None:
-        if len(eps) > 1:
-            raise _UsageError(f"several papers are registered; name one of: {', '.join(sorted(eps))}")
-        name = next(iter(eps))
-    if name not in eps:
-        raise _UsageError(f"unknown paper {name!r}; the registered papers are: {', '.join(sorted(eps))}")
+    from ._papers import PaperResult, load_paper
+
+    paper = load_paper(args.name)  # UnknownPaperError (exit 2) names the registered papers
     out = Path(args.output)
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise _UsageError(f"cannot create {args.output!r}: {exc.strerror or exc}") from None
-    paper = eps[name].load()
-    claims = paper.reproduce(out, grid="quick" if args.quick else "default")
-    agree = sum(1 for c in claims if c.agrees)
-    _emit(
-        f"{paper.title}: {agree} of {len(claims)} claims agree with the model; wrote {out / 'paper-check.md'}, "
-        f"{out / 'paper-check.json'} and the figures",
-        None,
-    )
+    result = paper.reproduce(out, grid="quick" if args.quick else "default")
+    if not isinstance(result, PaperResult):
+        raise TypeError(f"{type(paper).__name__}.reproduce must return a liecontrol.PaperResult, "
+                        f"got {type(result).__name__}")
+    files = [str(f) for f in result.files]
+    wrote = (", ".join(files[:-1]) + " and " + files[-1]) if len(files) > 1 else (files[0] if files else "no files")
+    _emit(f"{paper.title}: {result.agreeing} of {len(result.claims)} claims agree with the model; wrote {wrote}", None)
 
 
 _COMMANDS = {

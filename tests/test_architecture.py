@@ -22,6 +22,11 @@ MAX_LINES = 850  # "no module over about 800 lines"
 
 # private attributes of other libraries' objects that are their public API
 FOREIGN_PRIVATE = {"_replace", "_asdict", "_fields", "_field_defaults", "_make", "_getframe", "_exit", "_name_"}
+# private attributes of other libraries without a public equivalent that gives identical results:
+# SymPy's Add._from_args/Mul._from_args build a node without canonicalisation and without the cache
+# (Add(..., evaluate=False) goes through both); mpmath's ivmpf._mpi_ are the raw end points of an
+# interval (x.a and x.b are intervals, mpmath.mpf(x.a) rounds to the working precision)
+FOREIGN_PRIVATE |= {"_from_args", "_mpi_"}
 
 
 def _modules() -> dict[str, Path]:

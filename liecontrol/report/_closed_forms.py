@@ -35,8 +35,8 @@ if TYPE_CHECKING:  # pragma: no cover
     import sympy as sp
 
     from .._rank import RankReport
-    from .._symbolic import ClosedForm
     from .._system import DriftlessSystem
+    from ..symbolic import ClosedForm
 
 __all__ = [
     "CLOSED_FORMS_SCHEMA",
@@ -469,7 +469,7 @@ def compute_section(
     -------
     ClosedFormSection
     """
-    from .._symbolic import DEFAULT_TIMEOUT, SimplificationTimeout, UnsupportedOperationError, closed_form
+    from ..symbolic import DEFAULT_TIMEOUT, SimplificationTimeout, UnsupportedOperationError, closed_form
 
     words = tuple(words)
     budget = DEFAULT_TIMEOUT if timeout == "default" else timeout
@@ -490,9 +490,9 @@ def compute_section(
 
 
 def _keep_text(keep: Any) -> tuple[str, ...]:
-    from .._symbolic import _normalise_keep
+    from ..symbolic import normalise_keep
 
-    return tuple(name if value is None else f"{name}={value}" for name, value in _normalise_keep(keep))
+    return tuple(item.text for item in normalise_keep(keep))
 
 
 def report_section(system: "DriftlessSystem", report: "RankReport", spec: Any) -> ClosedFormSection | None:
@@ -528,7 +528,7 @@ def report_section(system: "DriftlessSystem", report: "RankReport", spec: Any) -
     """
     if spec is None or spec is False:
         return None
-    from .._symbolic import ClosedForm, _normalise_keep
+    from ..symbolic import ClosedForm, normalise_keep
 
     state_names, param_names = tuple(system.state_names), tuple(system.param_names)
     if isinstance(spec, ClosedForm):
@@ -551,7 +551,7 @@ def report_section(system: "DriftlessSystem", report: "RankReport", spec: Any) -
             f"`closed_forms` has unknown key(s) {', '.join(map(repr, unknown))}; the keys are {', '.join(REPORT_OPTIONS)}"
         )
     keep = spec.get("keep", ())
-    pairs = _normalise_keep(keep)
+    items = normalise_keep(keep)
     if not isinstance(spec.get("params") or {}, Mapping):
         raise InvalidInputError("`closed_forms['params']` must be a mapping parameter name -> value or expression")
     given = dict(spec.get("params") or {})
@@ -562,9 +562,9 @@ def report_section(system: "DriftlessSystem", report: "RankReport", spec: Any) -
         raise InvalidInputError(
             f"`closed_forms['timeout']` must be a positive number of seconds or None (no limit), got {timeout!r}"
         )
-    kept = {name for name, value in pairs if value is None}
-    mentioned = mentioned_names([v for _, v in pairs if v is not None] + list(given.values()),
-                                (*state_names, *param_names))
+    kept = {item.name for item in items if item.expression is None}
+    named = [item.expression for item in items if item.expression is not None]
+    mentioned = mentioned_names(named + list(given.values()), (*state_names, *param_names))
     at = {nm: float(v) for nm, v in zip(state_names, report.point) if nm not in kept and nm not in mentioned}
     params = {nm: float(report.params[nm]) for nm in param_names if nm not in kept and nm not in given}
     params.update(given)

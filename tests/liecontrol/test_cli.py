@@ -236,9 +236,9 @@ def test_brackets_closed_form_hall_basis_and_named_subexpression(capsys):
 
 
 def test_commas_inside_parentheses_do_not_split():
-    from liecontrol.cli import _split_top
+    from liecontrol.symbolic import split_top
 
-    assert _split_top("lam, y,a=atan2(y, x),b=max(1,2)") == ["lam", "y", "a=atan2(y, x)", "b=max(1,2)"]
+    assert split_top("lam, y,a=atan2(y, x),b=max(1,2)") == ["lam", "y", "a=atan2(y, x)", "b=max(1,2)"]
 
 
 def test_purcell_closed_form_example(capsys):
@@ -330,7 +330,7 @@ def test_rank_closed_form_section(capsys):
 
 
 def test_default_timeout_in_the_help_is_the_library_default():
-    from liecontrol._symbolic import DEFAULT_TIMEOUT
+    from liecontrol.symbolic import DEFAULT_TIMEOUT
     from liecontrol.cli import _DEFAULT_TIMEOUT_TEXT
 
     assert float(_DEFAULT_TIMEOUT_TEXT) == DEFAULT_TIMEOUT

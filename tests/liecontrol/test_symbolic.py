@@ -17,8 +17,8 @@ import sympy as sp
 
 import liecontrol as lc
 from liecontrol import DriftlessSystem, InvalidInputError, rank_test
-from liecontrol._certify import certify_minor, exact_ranks
-from liecontrol._symbolic import (
+from liecontrol.symbolic import certify_minor, exact_ranks
+from liecontrol.symbolic import (
     ClosedForm,
     SimplificationTimeout,
     SymbolicError,
@@ -486,7 +486,7 @@ def test_decision_in_outputs():
 
 
 def test_locus_of_simple_expressions():
-    from liecontrol._symbolic import closed_form_locus
+    from liecontrol.symbolic import closed_form_locus
 
     y, c = sp.symbols("y c", real=True)
     loc = closed_form_locus((y**2 - 2) * (y - 5) / (y + 7), "y", (0.0, 3.0))
@@ -507,7 +507,7 @@ def test_locus_of_simple_expressions():
 
 
 def test_locus_bad_input():
-    from liecontrol._symbolic import closed_form_locus
+    from liecontrol.symbolic import closed_form_locus
 
     y, q = sp.symbols("y q", real=True)
     with pytest.raises(SymbolicError, match="variable"):
