@@ -27,7 +27,7 @@ from scipy.optimize import brentq
 
 import liecontrol as lc
 from liecontrol._symbolic import SimplificationTimeout, closed_form, closed_form_locus
-from swimmers import paper
+from swimmers.paper import context
 from swimmers.chain import LinkChain
 
 WORDS = ["h_m", "h_p", "[h_m,h_p]", "[h_p,[h_m,h_p]]", "[h_m,[h_m,h_p]]"]  # h1 … h5 of the paper
@@ -91,8 +91,8 @@ def shared_form(name):
     computes each once (here, when this module runs first). ``"lin"`` is
     ``closed_form(load_system("purcell-wall-linearized"), WORDS, at=ALIGNED, params=PAPER_LENGTHS, keep=ELL,
     det=True)``, ``"exact"`` the same for ``"purcell-wall"``, ``"free"`` for ``"purcell-free"`` with
-    ``keep=["y"]`` (``swimmers.paper._compute_form``); the symbols and definitions are checked below."""
-    form, why = paper._Context("quick").form(name)
+    ``keep=["y"]`` (``swimmers.paper.exact._compute_form``); the symbols and definitions are checked below."""
+    form, why = context.Context("quick").form(name)
     assert form is not None, why
     return form
 

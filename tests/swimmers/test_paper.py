@@ -18,6 +18,7 @@ import pytest
 
 import liecontrol as lc
 from swimmers import paper
+from swimmers.paper import claims_controllability, context, exact, model
 from swimmers.paper import PAPER, Claim, check_claims, render_markdown, reproduce
 
 DOCS_PAGE = Path(__file__).resolve().parents[2] / "docs" / "paper-claims.md"
@@ -98,10 +99,10 @@ def test_figure_claims(claims):
 
 def test_models_are_computed_not_typed():
     """The model column comes from the model: a different reference point changes it."""
-    ctx = paper._Context("quick")
-    h3 = paper._claim_h3(ctx)
+    ctx = context.Context("quick")
+    h3 = claims_controllability._claim_h3(ctx)
     assert h3.model.startswith("(0.0617284, 0, 0, 0, 0)")
-    h = paper._system("wall-linearized").evaluate("[h_m,h_p]", [0, 2, 0, 0, 0], {"L_0": 1.5})
+    h = model.system("wall-linearized").evaluate("[h_m,h_p]", [0, 2, 0, 0, 0], {"L_0": 1.5})
     assert h[0] == pytest.approx(paper.printed_h3_unequal(1.0, 1.5, 1.0), rel=1e-12)
 
 
@@ -185,7 +186,7 @@ def test_independent_reference_matches_the_model_away_from_the_aligned_state():
     lengths = (0.9, 1.3, 1.1)
     pv = {"L_m": 0.9, "L_0": 1.3, "L_p": 1.1}
     for law in ("wall", "wall-linearized"):
-        system = paper._system(law)
+        system = model.system(law)
         np.testing.assert_allclose(paper.ref_fields(law, q, lengths), system.evaluate(["h_m", "h_p"], q, pv),
                                    rtol=1e-11, atol=1e-13)
         np.testing.assert_allclose(paper.ref_bracket(law, q, lengths), system.evaluate("[h_m,h_p]", q, pv),
@@ -276,11 +277,11 @@ def test_printed_sympy_is_the_numeric_printed_formula():
 @pytest.fixture
 def sym_ctx(claims):
     """A fresh context; the closed forms are memoised by the quick run (``claims``)."""
-    return paper._Context("quick")
+    return context.Context("quick")
 
 
 def _perturbed(monkeypatch, **changes):
-    original = paper.printed_sympy
+    original = exact.printed_sympy
 
     def printed():
         out = original()
@@ -288,7 +289,7 @@ def _perturbed(monkeypatch, **changes):
             out[key] = fn(out[key])
         return out
 
-    monkeypatch.setattr(paper, "printed_sympy", printed)
+    monkeypatch.setattr(exact, "printed_sympy", printed)
 
 
 def test_a_different_printed_h1_fails_exactly(monkeypatch, sym_ctx):
@@ -304,12 +305,12 @@ def test_a_different_printed_h1_fails_exactly(monkeypatch, sym_ctx):
         h[0][2] = (-3 * lam - 5) / (lam + 2) ** 3
         return h
 
-    assert paper._claim_h12(sym_ctx, 0).agrees
+    assert claims_controllability._claim_h12(sym_ctx, 0).agrees
     _perturbed(monkeypatch, h=change)
-    c = paper._claim_h12(sym_ctx, 0)
+    c = claims_controllability._claim_h12(sym_ctx, 0)
     assert not c.agrees
     assert "printed − model does NOT cancel on the linearised law and exact law" in c.evidence
-    assert paper._claim_h12(sym_ctx, 1).agrees  # h2 untouched
+    assert claims_controllability._claim_h12(sym_ctx, 1).agrees  # h2 untouched
 
 
 def test_a_different_printed_det_M_or_h3_or_lambda_star_fails_exactly(monkeypatch, sym_ctx):
@@ -318,10 +319,10 @@ def test_a_different_printed_det_M_or_h3_or_lambda_star_fails_exactly(monkeypatc
     ell = sp.Symbol("ell", real=True)
     _perturbed(monkeypatch, det_M=lambda e: e * ell / (ell + sp.Rational(1, 1000)),
                h3_unequal=lambda h: h * 2, lambda_star=lambda v: (sp.sqrt(97) + 1) / 8)
-    assert not paper._claim_detM(sym_ctx).agrees
-    assert "does NOT cancel on the linearised law and exact law" in paper._claim_detM(sym_ctx).evidence
-    assert paper._sym_h3_unequal(sym_ctx)[0] is False
-    assert paper._sym_lambda_star(sym_ctx)[0] is False
+    assert not claims_controllability._claim_detM(sym_ctx).agrees
+    assert "does NOT cancel on the linearised law and exact law" in claims_controllability._claim_detM(sym_ctx).evidence
+    assert exact.sym_h3_unequal(sym_ctx)[0] is False
+    assert exact.sym_lambda_star(sym_ctx)[0] is False
 
 
 def test_D_exact_comparison_decides_both_ways(monkeypatch, sym_ctx):
@@ -330,14 +331,14 @@ def test_D_exact_comparison_decides_both_ways(monkeypatch, sym_ctx):
     import sympy as sp
 
     lam, y, ell = (sp.Symbol(n, real=True) for n in ("lam", "y", "ell"))
-    ok, text = paper._sym_D(sym_ctx)
+    ok, text = exact.sym_D(sym_ctx)
     assert ok is False and "−(λ+2)⁸ exactly" in text
     _perturbed(monkeypatch, D=lambda d: -d / (lam + 2) ** 8)
-    ok, text = paper._sym_D(sym_ctx)
+    ok, text = exact.sym_D(sym_ctx)
     assert ok is True and "printed D − model det cancels to 0" in text
     monkeypatch.undo()
     _perturbed(monkeypatch, D=lambda d: d * (1 + 1 / (ell * y)))
-    ok, text = paper._sym_D(sym_ctx)
+    ok, text = exact.sym_D(sym_ctx)
     assert ok is False and "−(λ+2)⁸" not in text.split("Berkowitz")[0]
 
 
@@ -345,9 +346,9 @@ def test_a_different_printed_p_is_not_factored(monkeypatch, sym_ctx):
     import sympy as sp
 
     L, lam, y, ell = (sp.Symbol(n, real=True) for n in ("L", "lam", "y", "ell"))
-    assert paper._sym_p(sym_ctx)["zeros_every_lam"] is True
+    assert exact.sym_p(sym_ctx)["zeros_every_lam"] is True
     _perturbed(monkeypatch, p=lambda p: p + L**2 * lam**4 * ell**4 * y**4)
-    res = paper._sym_p(sym_ctx)
+    res = exact.sym_p(sym_ctx)
     assert res["zeros_every_lam"] is None
     assert "the printed p is NOT" in res["text"]
 
@@ -355,28 +356,28 @@ def test_a_different_printed_p_is_not_factored(monkeypatch, sym_ctx):
 def test_closed_form_failures_are_reported_not_raised(monkeypatch):
     """A closed form that times out: the claims say the comparison was not decided symbolically and keep their
     numeric verdict; the real time budget gives a SimplificationTimeout within it."""
-    from liecontrol._symbolic import SimplificationTimeout
+    from liecontrol import SimplificationTimeout
 
     def fail(name, ctx, timeout):
         raise SimplificationTimeout(f"could not simplify the closed form of {name} within 60 s; raise `timeout`")
 
-    monkeypatch.setattr(paper, "_FORM_MEMO", {})
-    monkeypatch.setattr(paper, "_compute_form", fail)
-    ctx = paper._Context("quick")
-    h3, D = paper._claim_h3(ctx), paper._claim_D(ctx)
+    monkeypatch.setattr(exact, "_FORM_MEMO", {})
+    monkeypatch.setattr(exact, "_compute_form", fail)
+    ctx = context.Context("quick")
+    h3, D = claims_controllability._claim_h3(ctx), claims_controllability._claim_D(ctx)
     assert h3.agrees and not D.agrees  # the numeric verdicts
-    p = paper._sym_p(ctx)
+    p = exact.sym_p(ctx)
     assert p["zeros_every_lam"] is None and p["heights"] == []
-    exact_det = paper._sym_exact_det(ctx)
+    exact_det = exact.sym_exact_det(ctx)
     assert exact_det[0] is None
     for text in (h3.evidence, D.evidence, p["text"], exact_det[1]):
         assert "Exact comparison not decided symbolically" in text and "within 60 s" in text
 
     monkeypatch.undo()
-    monkeypatch.setattr(paper, "_FORM_MEMO", {})
-    monkeypatch.setattr(paper, "SYMBOLIC_TIMEOUT", 0.05)
+    monkeypatch.setattr(exact, "_FORM_MEMO", {})
+    monkeypatch.setattr(exact, "SYMBOLIC_TIMEOUT", 0.05)
     t0 = time.perf_counter()
-    form, why = paper._Context("quick").form("exact")
+    form, why = context.Context("quick").form("exact")
     assert form is None and "within 0.05 s" in why
     assert time.perf_counter() - t0 < 5
 
