@@ -37,7 +37,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 import liecontrol as lc
-from liecontrol._simulate import WATCH_POINTS, _simulator  # diagnostics only (read-only)
+from liecontrol._simulate import WATCH_POINTS, simulator  # diagnostics only (read-only)
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import _common as C  # noqa: E402
@@ -283,7 +283,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     # (1) the compiled stroke function liecontrol.simulate calls, without its Python around it (read-only use of
     #     liecontrol._simulate internals, for the diagnosis only)
     pvals = np.array([system.param_defaults[k] for k in system.param_names])
-    fn = _simulator(system, RTOL, ATOL, WATCH_POINTS).stroke_function(stroke.n_segments, 1)
+    fn = simulator(system, RTOL, ATOL, WATCH_POINTS).stroke_function(stroke.n_segments, 1)
     U, TT, PP = stroke.controls.T, stroke.durations[None, :], np.repeat(pvals[:, None], stroke.n_segments, axis=1)
     fn(X0, U, TT, PP)
     t_raw, t_raw_min, _ = median_min_time(lambda: fn(X0, U, TT, PP), args.repeat)

@@ -120,7 +120,17 @@ class Evaluator:
 
     # -------------------------------------------------------------- brackets
     def expression(self, tree: Tree) -> ca.SX:
-        """The SX column of a parsed word (``[a, b] = Db·a − Da·b``, one forward sweep per term), memoised."""
+        """The SX column of a parsed word (``[a, b] = Db·a − Da·b``, one forward sweep per term), memoised.
+
+        Parameters
+        ----------
+        tree : str or tuple
+            A parsed word (:func:`liecontrol.parse_word`) over the field names.
+
+        Returns
+        -------
+        casadi.SX, shape (n, 1)
+        """
         memo = self._brackets
         if tree in memo:
             return memo[tree]
@@ -137,7 +147,17 @@ class Evaluator:
         return expr
 
     def canonical(self, seq: tuple) -> tuple[str, ...]:
-        """Canonical strings of the words ``seq`` (memoised; raises :class:`WordError` on a bad word)."""
+        """Canonical strings of the words ``seq`` (memoised; raises :class:`WordError` on a bad word).
+
+        Parameters
+        ----------
+        seq : tuple
+            Words as strings or nested tuples.
+
+        Returns
+        -------
+        tuple of str
+        """
         memo = self._canonical
         try:
             return memo[seq]
@@ -150,7 +170,17 @@ class Evaluator:
 
     # ------------------------------------------------------------- functions
     def function(self, key: tuple[str, ...]) -> ca.Function:
-        """Function ``(x, p) -> (values (n, K), validity (c, 1))`` of the canonical words ``key`` (cached)."""
+        """Function ``(x, p) -> (values (n, K), validity (c, 1))`` of the canonical words ``key`` (cached).
+
+        Parameters
+        ----------
+        key : tuple of str
+            Canonical words (:meth:`canonical`).
+
+        Returns
+        -------
+        casadi.Function
+        """
         cache = self._functions
         if key not in cache:
             cols = [self.expression(parse_word(w)) for w in key]
@@ -167,7 +197,17 @@ class Evaluator:
         return cache[key]
 
     def native(self, key: tuple[str, ...]) -> ca.Function:
-        """The function of ``key`` compiled to native code (cached; CasADi's virtual machine without a compiler)."""
+        """The function of ``key`` compiled to native code (cached; CasADi's virtual machine without a compiler).
+
+        Parameters
+        ----------
+        key : tuple of str
+            Canonical words.
+
+        Returns
+        -------
+        casadi.Function
+        """
         cache = self._natives
         if key not in cache:
             from ._compile import native
@@ -177,11 +217,37 @@ class Evaluator:
         return cache[key]
 
     def compiled(self, key: tuple[str, ...], jit: bool = False) -> ca.Function:
-        """:meth:`native` if ``jit`` else :meth:`function`."""
+        """:meth:`native` if ``jit`` else :meth:`function`.
+
+        Parameters
+        ----------
+        key : tuple of str
+            Canonical words.
+        jit : bool
+            The native version.
+
+        Returns
+        -------
+        casadi.Function
+        """
         return self.native(key) if jit else self.function(key)
 
-    def single(self, key: tuple[str, ...], jit: bool = False) -> BufferedCall:
-        """A copy-free caller of the compiled function of ``key`` at one point, private to the calling thread."""
+    def single(self, key: tuple[str, ...], jit: bool = False) -> Callable[..., tuple[np.ndarray, ...]]:
+        """A copy-free caller of the compiled function of ``key`` at one point, private to the calling thread.
+
+        Parameters
+        ----------
+        key : tuple of str
+            Canonical words.
+        jit : bool
+            Call the natively compiled function.
+
+        Returns
+        -------
+        callable
+            ``call(x (n,), p (p,)) -> (values (n*K,), validity (c,))``, flattened column-major
+            (a :class:`~liecontrol._threads.BufferedCall`).
+        """
         calls = getattr(self._single, "calls", None)
         if calls is None:
             calls = self._single.calls = {}
@@ -191,7 +257,21 @@ class Evaluator:
         return call
 
     def mapped(self, key: tuple[str, ...], n: int, jit: bool = False) -> ca.Function:
-        """The compiled function of ``key`` mapped over ``n`` points (on :func:`map_threads` threads; LRU-cached)."""
+        """The compiled function of ``key`` mapped over ``n`` points (on :func:`map_threads` threads; LRU-cached).
+
+        Parameters
+        ----------
+        key : tuple of str
+            Canonical words.
+        n : int
+            Number of points (columns).
+        jit : bool
+            Map the native version.
+
+        Returns
+        -------
+        casadi.Function
+        """
         maps = self._maps
         mkey = (key, n, map_threads(), jit)
         if mkey in maps:
@@ -243,8 +323,17 @@ class Evaluator:
         return values
 
     def raise_if_invalid(self, pts: np.ndarray, validity: np.ndarray, values: np.ndarray) -> None:
-        """Raise :class:`ValidityError` naming the first point of ``pts`` ``(N, n)`` whose validity ``(N, c)``
-        has an entry ≤ 0 or whose values ``(N, ...)`` are not finite."""
+        """Raise :class:`ValidityError` naming the first point whose validity has an entry ≤ 0 or whose values are not finite.
+
+        Parameters
+        ----------
+        pts : numpy.ndarray, shape (N, n)
+            The points.
+        validity : numpy.ndarray, shape (N, c)
+            The smallest entry of each validity condition at each point.
+        values : numpy.ndarray, shape (N, ...)
+            The values computed there.
+        """
         if validity.size:
             bad = ~(validity > 0)
             if bad.any():
@@ -264,7 +353,16 @@ class Evaluator:
             )
 
     def format_point(self, pt: np.ndarray) -> str:
-        """``(x=1, y=2, ...)`` for a point ``(n,)``."""
+        """``(x=1, y=2, ...)`` for a point.
+
+        Parameters
+        ----------
+        pt : numpy.ndarray, shape (n,)
+
+        Returns
+        -------
+        str
+        """
         return "(" + ", ".join(f"{nm}={v:.6g}" for nm, v in zip(self._state_names, pt)) + ")"
 
     # ------------------------------------------------------------- structure
@@ -285,5 +383,13 @@ class Evaluator:
         return self._structure
 
     def set_structure(self, text: str, digest: str) -> None:
-        """Adopt a known serialised structure (a system rebuilt from its pickle: no second serialisation)."""
+        """Adopt a known serialised structure (a system rebuilt from its pickle: no second serialisation).
+
+        Parameters
+        ----------
+        text : str
+            The serialised structure function.
+        digest : str
+            Its SHA-256 digest (as :meth:`structure` computes it).
+        """
         self._structure = (text, digest)

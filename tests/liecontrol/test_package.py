@@ -95,13 +95,13 @@ def test_exceptions_live_in_one_module():
         cls = getattr(_errors, name)
         assert getattr(lc, name) is cls, f"liecontrol.{name} is not liecontrol._errors.{name}"
         assert issubclass(cls, lc.LieControlError)
-    for path in ROOT.joinpath("liecontrol").rglob("*.py"):
-        if path.name == "_errors.py":
-            continue
-        for m in re.finditer(r"^class (\w+)\((.*)\):", path.read_text(), re.M):
-            bases = m.group(2)
-            if re.search(r"Error|Exception|Timeout", bases) and not m.group(1).startswith("_"):
-                pytest.fail(f"{path.relative_to(ROOT)} defines the public exception {m.group(1)}; put it in _errors.py")
+    # every exception a public module exports is one of _errors' (internal signals may live elsewhere)
+    for module in PUBLIC_MODULES + ("liecontrol.checks", "liecontrol.catalog"):
+        mod = importlib.import_module(module)
+        for name in getattr(mod, "__all__", ()):
+            obj = getattr(mod, name)
+            if inspect.isclass(obj) and issubclass(obj, BaseException):
+                assert obj.__module__ == "liecontrol._errors", f"{module}.{name} is defined in {obj.__module__}"
 
 
 def test_exception_bases_are_consistent():
