@@ -57,6 +57,17 @@ GRIDS: dict[str, dict[str, tuple]] = {
 
 
 def check_grid(grid: str) -> None:
+    """Check a grid name of :data:`GRIDS`.
+
+    Parameters
+    ----------
+    grid : str
+        A grid name (``"quick"``, ``"default"``, ``"full"``).
+
+    Returns
+    -------
+    None
+    """
     if not isinstance(grid, str) or grid not in GRIDS:
         raise lc.InvalidInputError(f"unknown grid {grid!r}; choose one of {', '.join(map(repr, GRIDS))}")
 
@@ -65,7 +76,13 @@ SCAN_HEIGHTS = np.logspace(np.log10(0.6 * R), np.log10(5.0), 800)  # heights sca
 
 
 class Context:
-    """Grids, the cartesian product of the aligned cases and lazily computed shared results."""
+    """Grids, the cartesian product of the aligned cases and lazily computed shared results.
+
+    Parameters
+    ----------
+    grid : {"quick", "default", "full"}
+        A name of :data:`GRIDS`.
+    """
 
     def __init__(self, grid: str) -> None:
         check_grid(grid)
@@ -80,7 +97,18 @@ class Context:
         """The closed form ``name`` of :data:`FORMS` (a ``liecontrol._symbolic.ClosedForm``, or the ``Locus``
         for ``"locus"``) and ``None``, or ``None`` and why it could not be computed (e.g. a
         ``SimplificationTimeout`` after :data:`SYMBOLIC_TIMEOUT` seconds). Computed once per run, and memoised
-        for the process (:func:`symbolic_timings`)."""
+        for the process (:func:`symbolic_timings`).
+
+        Parameters
+        ----------
+        name : str
+            A key of :data:`~swimmers.paper.exact.FORMS`.
+
+        Returns
+        -------
+        tuple
+            ``(closed form, None)`` or ``(None, reason)``.
+        """
         key = f"form:{name}"
         if key not in self._cache:
             self._cache[key] = memoised_form(name, self)
@@ -89,12 +117,29 @@ class Context:
         return value, why
 
     def describe_aligned(self) -> str:
+        """The aligned cases of the run, as text for the evidence.
+
+        Returns
+        -------
+        str
+        """
         g = self.g
         return (f"λ ∈ {fmt_set(g['lams'])} × y ∈ {fmt_set(g['ys'])} × L ∈ {fmt_set(g['Ls'])} "
                 f"({len(self.cases)} aligned states (x, y, 0, 0, 0), r = {fmt_num(R)})")
 
     def aligned_words(self, law: str) -> np.ndarray:
-        """h1 … h5 of the model at every aligned case, shape (5, N, 5)."""
+        """h1 … h5 of the model at every aligned case, shape (5, N, 5).
+
+        Parameters
+        ----------
+        law : str
+            ``"wall"`` (exact law) or ``"wall-linearized"`` (eq. 136).
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (5, N, 5).
+        """
         key = f"aligned:{law}"
         if key not in self._cache:
             L, lam, y = self.cases.T
@@ -102,14 +147,30 @@ class Context:
         return self._cache[key]
 
     def printed_aligned(self) -> np.ndarray:
-        """The printed h1 … h5 at every aligned case, shape (5, N, 5)."""
+        """The printed h1 … h5 at every aligned case, shape (5, N, 5).
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (5, N, 5).
+        """
         if "printed" not in self._cache:
             self._cache["printed"] = np.stack([printed_h(lam, y, L) for L, lam, y in self.cases], axis=1)
         return self._cache["printed"]
 
     def reference_aligned(self, law: str = LIN) -> tuple[np.ndarray, np.ndarray]:
         """Reference (NumPy) h1 … h5 at the aligned cases with L = 1 and the quick-grid λ, y, shape (5, n, 5),
-        and those cases (n, 3)."""
+        and those cases (n, 3).
+
+        Parameters
+        ----------
+        law : str
+            ``"wall"`` (exact law) or ``"wall-linearized"`` (eq. 136).
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+        """
         key = f"ref:{law}"
         if key not in self._cache:
             sub = np.array([c for c in self.cases if c[0] == 1.0 and c[1] in GRIDS["quick"]["lams"]
@@ -125,6 +186,13 @@ class Context:
         return self._cache[key]
 
     def figures(self) -> dict[str, dict[str, np.ndarray]]:
+        """The figure data of the run, computed once.
+
+        Returns
+        -------
+        dict
+            The data of Figs. 2–4 (:func:`.figures.compute`).
+        """
         if "figures" not in self._cache:
             self._cache["figures"] = pf.compute(self.fig_grid)
         return self._cache["figures"]
@@ -135,7 +203,13 @@ class Context:
 
     def band(self) -> dict[float, dict[str, Any]]:
         """For each λ of the grid (L = 1): the heights where the model's det[h1 … h5] changes sign (linearised
-        law), found on the model by a scan and root finding; the printed p's roots; rank tests there."""
+        law), found on the model by a scan and root finding; the printed p's roots; rank tests there.
+
+        Returns
+        -------
+        dict
+            Per λ: roots, printed roots, rank reports, scan details.
+        """
         if "band" in self._cache:
             return self._cache["band"]
         lin, exact = system(LIN), system(EXACT)

@@ -112,7 +112,12 @@ def memoised_form(name: str, ctx: Context) -> tuple[Any, str | None, float]:
 
 
 def symbolic_timings() -> dict[str, float]:
-    """Seconds spent on each closed form computed in this process (at the current :data:`SYMBOLIC_TIMEOUT`)."""
+    """Seconds spent on each closed form computed in this process (at the current :data:`SYMBOLIC_TIMEOUT`).
+
+    Returns
+    -------
+    dict of str to float
+    """
     return {name: v[2] for (name, budget), v in _FORM_MEMO.items() if budget == float(SYMBOLIC_TIMEOUT)}
 
 
@@ -151,7 +156,20 @@ def _undecided(ctx: Context, *names: str) -> str | None:
 
 
 def sym_field(ctx: Context, k: int) -> tuple[bool | None, str]:
-    """h1, h2, h3 (k = 0, 1, 2) on both laws: printed − model cancels to 0; no y, no ℓ."""
+    """h1, h2, h3 (k = 0, 1, 2) on both laws: printed − model cancels to 0; no y, no ℓ.
+
+    Parameters
+    ----------
+    ctx : Context
+        The run (its closed forms).
+    k : int
+        Index of the word in h1 … h5 (0-based).
+
+    Returns
+    -------
+    tuple
+        ``(verdict, text)``: ``True``, ``False`` or ``None`` (not decided), and the evidence.
+    """
     why = _undecided(ctx, "lin", "exact")
     if why:
         return None, why
@@ -194,7 +212,20 @@ def _sx(expr: Any) -> str:
 
 def sym_h45(ctx: Context, k: int) -> tuple[bool | None, str]:
     """h4, h5: linearised law printed − model cancels to 0; exact law: x as printed, y and θ those of the free
-    law."""
+    law.
+
+    Parameters
+    ----------
+    ctx : Context
+        The run (its closed forms).
+    k : int
+        Index of the word in h1 … h5 (0-based).
+
+    Returns
+    -------
+    tuple
+        ``(verdict, text)``: ``True``, ``False`` or ``None`` (not decided), and the evidence.
+    """
     why = _undecided(ctx, "lin")
     if why:
         return None, why
@@ -220,6 +251,18 @@ def sym_h45(ctx: Context, k: int) -> tuple[bool | None, str]:
 
 
 def sym_detM(ctx: Context) -> tuple[bool | None, str]:
+    """det M for symbolic lengths and μ: printed − model cancels to 0 on both laws?
+
+    Parameters
+    ----------
+    ctx : Context
+        The run (its closed forms).
+
+    Returns
+    -------
+    tuple
+        ``(verdict, text)``: ``True``, ``False`` or ``None`` (not decided), and the evidence.
+    """
     why = _undecided(ctx, "detM:lin", "detM:exact")
     if why:
         return None, why
@@ -249,7 +292,18 @@ def _det_of_columns(columns: Sequence[Any]) -> Any:
 
 
 def sym_D(ctx: Context) -> tuple[bool | None, str]:
-    """printed D against the model's exact det[h1 … h5]: equal? their ratio; the det of the printed vectors."""
+    """printed D against the model's exact det[h1 … h5]: equal? their ratio; the det of the printed vectors.
+
+    Parameters
+    ----------
+    ctx : Context
+        The run (its closed forms).
+
+    Returns
+    -------
+    tuple
+        ``(verdict, text)``: ``True``, ``False`` or ``None`` (not decided), and the evidence.
+    """
     import sympy as sp
 
     why = _undecided(ctx, "lin")
@@ -292,7 +346,18 @@ def sym_p(ctx: Context) -> dict[str, Any]:
     root in z = ℓ²y² per factor for every λ, where the two merge, the certified heights at λ = L = 1.
 
     Keys: ``text``; ``zeros_every_lam`` (True: p vanishes at some height for every λ > 0, proved; None:
-    undecided); ``heights`` (the certified zeros at λ = L = 1, floats)."""
+    undecided); ``heights`` (the certified zeros at λ = L = 1, floats).
+
+    Parameters
+    ----------
+    ctx : Context
+        The run (its closed forms).
+
+    Returns
+    -------
+    dict
+        ``text``, ``zeros_every_lam``, ``heights``.
+    """
     import sympy as sp
 
     why = _undecided(ctx, "lin")
@@ -369,7 +434,18 @@ def sym_p(ctx: Context) -> dict[str, Any]:
 
 
 def sym_exact_det(ctx: Context) -> tuple[bool | None, str]:
-    """The exact law's det[h1 … h5] at s⁰: the stated closed form, free of y and ℓ, nonzero for λ, L > 0."""
+    """The exact law's det[h1 … h5] at s⁰: the stated closed form, free of y and ℓ, nonzero for λ, L > 0.
+
+    Parameters
+    ----------
+    ctx : Context
+        The run (its closed forms).
+
+    Returns
+    -------
+    tuple
+        ``(verdict, text)``: ``True``, ``False`` or ``None`` (not decided), and the evidence.
+    """
     why = _undecided(ctx, "exact")
     if why:
         return None, why
@@ -392,6 +468,18 @@ def sym_exact_det(ctx: Context) -> tuple[bool | None, str]:
 
 
 def sym_h3_unequal(ctx: Context) -> tuple[bool | None, str]:
+    """h3 for symbolic lengths: printed − model cancels to 0 on the linearised, exact and free laws?
+
+    Parameters
+    ----------
+    ctx : Context
+        The run (its closed forms).
+
+    Returns
+    -------
+    tuple
+        ``(verdict, text)``: ``True``, ``False`` or ``None`` (not decided), and the evidence.
+    """
     why = _undecided(ctx, "h3u:lin", "h3u:exact", "h3u:free")
     if why:
         return None, why
@@ -410,6 +498,18 @@ def sym_h3_unequal(ctx: Context) -> tuple[bool | None, str]:
 
 
 def sym_lambda_star(ctx: Context) -> tuple[bool | None, str]:
+    """The positive critical points of the model's h3ₓ(λ): only the printed λ*?
+
+    Parameters
+    ----------
+    ctx : Context
+        The run (its closed forms).
+
+    Returns
+    -------
+    tuple
+        ``(verdict, text)``: ``True``, ``False`` or ``None`` (not decided), and the evidence.
+    """
     import sympy as sp
 
     why = _undecided(ctx, "lin")

@@ -76,14 +76,38 @@ GRIDS = {  # (n_xi, n_theta, n_lambda)
 }
 
 def grid_sizes(grid: str) -> tuple[int, int, int]:
-    """``(n_xi, n_theta, n_lambda)`` of a named grid (``"quick"``, ``"default"``, ``"full"``)."""
+    """``(n_xi, n_theta, n_lambda)`` of a named grid (``"quick"``, ``"default"``, ``"full"``).
+
+    Parameters
+    ----------
+    grid : str
+        A grid name (``"quick"``, ``"default"``, ``"full"``).
+
+    Returns
+    -------
+    tuple of int
+    """
     if not isinstance(grid, str) or grid not in GRIDS:
         raise lc.InvalidInputError(f"unknown grid {grid!r}; choose one of {', '.join(map(repr, GRIDS))}")
     return GRIDS[grid]
 
 
 def paper_params(lam: float | np.ndarray = LAM, L: float = L, r: float = R) -> dict:
-    """Parameter values ``L_m = L_p = L``, ``L_0 = λL``, ``r``; ``lam`` may be an array (a batch)."""
+    """Parameter values ``L_m = L_p = L``, ``L_0 = λL``, ``r``; ``lam`` may be an array (a batch).
+
+    Parameters
+    ----------
+    lam : float or array_like
+        The length ratio λ = L₀/L.
+    L : float, optional
+        Length of the outer links.
+    r : float, optional
+        Thickness of the links (``r = 0.01`` in the paper).
+
+    Returns
+    -------
+    dict
+    """
     if np.ndim(lam) == 0:
         return {**paper_lengths(L, float(lam)), "r": r}
     lam = np.asarray(lam, float)
@@ -91,7 +115,19 @@ def paper_params(lam: float | np.ndarray = LAM, L: float = L, r: float = R) -> d
 
 
 def start(theta0: float | np.ndarray = 0.0, y0: float = Y0) -> np.ndarray:
-    """Initial state(s) ``(0, y0, θ0, 0, 0)``: shape (5,) or (N, 5)."""
+    """Initial state(s) ``(0, y0, θ0, 0, 0)``: shape (5,) or (N, 5).
+
+    Parameters
+    ----------
+    theta0 : float or array_like, optional
+        Initial tilt(s).
+    y0 : float, optional
+        Initial height.
+
+    Returns
+    -------
+    numpy.ndarray
+    """
     th = np.atleast_1d(np.asarray(theta0, float))
     x0 = np.zeros((th.size, 5))
     x0[:, 1], x0[:, 2] = y0, th
@@ -99,7 +135,19 @@ def start(theta0: float | np.ndarray = 0.0, y0: float = Y0) -> np.ndarray:
 
 
 def h3_closed_form(lam: float | np.ndarray, L: float = L) -> np.ndarray:
-    """The paper's eq. (net_displ_x): ``h3_x = Lλ(2λ+3)/(λ+2)⁴`` (its other components vanish)."""
+    """The paper's eq. (net_displ_x): ``h3_x = Lλ(2λ+3)/(λ+2)⁴`` (its other components vanish).
+
+    Parameters
+    ----------
+    lam : float or array_like
+        The length ratio λ = L₀/L.
+    L : float, optional
+        Length of the outer links.
+
+    Returns
+    -------
+    numpy.ndarray
+    """
     lam = np.asarray(lam, float)
     return L * lam * (2 * lam + 3) / (lam + 2) ** 4
 
@@ -108,6 +156,21 @@ def normalised_displacement(xi, x0, params, law: str = "wall", rtol: float = RTO
     """``Δ = (x4 − x0)/ξ²`` after one 4-periodic stroke; ``xi`` scalar or (N,), batched in one call.
 
     Returns shape (5,) for a single simulation, else (N, 5).
+
+    Parameters
+    ----------
+    xi : float or array_like
+        Stroke amplitude(s) ξ.
+    x0 : array_like
+        Initial state(s).
+    params : dict
+        Parameter values (scalars or arrays of length N).
+    law : str
+        ``"wall"`` (exact law) or ``"wall-linearized"`` (eq. 136).
+    rtol : float, optional
+        Relative tolerance of the integrator.
+    atol : float, optional
+        Absolute tolerance of the integrator.
     """
     sysm = system(law)
     xis = np.atleast_1d(np.asarray(xi, float))
@@ -119,7 +182,22 @@ def normalised_displacement(xi, x0, params, law: str = "wall", rtol: float = RTO
 
 
 def tilt_sweep(xi: float, thetas: np.ndarray, law: str = "wall") -> np.ndarray:
-    """Δ at each tilt (N, 5); NaN rows where the simulation leaves the model's validity (wall contact)."""
+    """Δ at each tilt (N, 5); NaN rows where the simulation leaves the model's validity (wall contact).
+
+    Parameters
+    ----------
+    xi : float or array_like
+        Stroke amplitude(s) ξ.
+    thetas : array_like, optional
+        Tilts θ0.
+    law : str
+        ``"wall"`` (exact law) or ``"wall-linearized"`` (eq. 136).
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (N, 5).
+    """
     thetas = np.asarray(thetas, float)
     params = paper_params()
     try:
@@ -149,6 +227,13 @@ def fig2(xis: np.ndarray | None = None, n: int = GRIDS["default"][0]) -> dict[st
 
     Returns a dict: ``xi`` (N,), ``delta`` (N, 5), ``h3`` (5,), ``third`` (5,) = ``(h4 + h5)/2``
     (the ``O(ξ)`` coefficient of ``Δ − h3``).
+
+    Parameters
+    ----------
+    xis : array_like, optional
+        Amplitudes ξ.
+    n : int, optional
+        Number of samples when none are given.
     """
     if xis is None:  # log-spaced, with the paper's "moderate" xi = 0.1 itself
         xis = np.union1d(np.logspace(-3, np.log10(0.3), n), [0.1])
@@ -170,6 +255,17 @@ def fig3(
     ``delta_exact_small``, ``delta_lin_small`` (N, 5), ``h3_exact``, ``h3_lin`` (N, 5) (the brackets at the
     starts), ``xi_large``, ``xi_small``, and ``theta_near``/``dtheta_near``: ``Δθ`` at ``xi_large`` on a
     few small tilts (:data:`NEAR_TILTS`), for the paper's sign claim near ``θ0 = 0``.
+
+    Parameters
+    ----------
+    thetas : array_like, optional
+        Tilts θ0.
+    n : int, optional
+        Number of samples when none are given.
+    xi_large : float, optional
+        The larger amplitude.
+    xi_small : float, optional
+        The smaller amplitude.
     """
     thetas = np.linspace(-np.pi / 4, np.pi / 4, n) if thetas is None else np.asarray(thetas, float)
     thetas = thetas[_clear_of_wall(thetas)]
@@ -196,6 +292,15 @@ def fig4(lams: np.ndarray | None = None, n: int = GRIDS["default"][2], xi: float
     ``third`` (N, 5) = ``(h4 + h5)/2`` (the ``O(ξ)`` coefficient of ``Δ − h3``),
     ``h3_paper`` (N,) (the closed form), ``lam_max`` (maximiser of ``Δx`` from the data: vertex of the
     local polynomial fit about the largest sample), ``xi``.
+
+    Parameters
+    ----------
+    lams : array_like
+        Length ratios λ.
+    n : int, optional
+        Number of samples when none are given.
+    xi : float or array_like
+        Stroke amplitude(s) ξ.
     """
     lams = np.linspace(0.2, 4.0, n) if lams is None else np.asarray(lams, float)
     params = paper_params(lams)
@@ -219,14 +324,36 @@ def fig4(lams: np.ndarray | None = None, n: int = GRIDS["default"][2], xi: float
 
 
 def compute(grid: str = "default") -> dict[str, dict[str, np.ndarray]]:
-    """The data of the three figures on a named grid: ``{"fig2": …, "fig3": …, "fig4": …}``."""
+    """The data of the three figures on a named grid: ``{"fig2": …, "fig3": …, "fig4": …}``.
+
+    Parameters
+    ----------
+    grid : str
+        A grid name (``"quick"``, ``"default"``, ``"full"``).
+
+    Returns
+    -------
+    dict
+    """
     n2, n3, n4 = grid_sizes(grid)
     return {"fig2": fig2(n=n2), "fig3": fig3(n=n3), "fig4": fig4(n=n4)}
 
 
 def _vertex(x: np.ndarray, y: np.ndarray) -> float:
     """Abscissa of the maximum of sampled ``y``: a local polynomial (degree ≤ 4) through the best sample
-    and up to 3 neighbours on each side, maximised on that interval."""
+    and up to 3 neighbours on each side, maximised on that interval.
+
+    Parameters
+    ----------
+    x : array_like
+        Abscissae.
+    y : array_like
+        Ordinates.
+
+    Returns
+    -------
+    float
+    """
     i = int(np.nanargmax(y))
     lo, hi = max(i - 3, 0), min(i + 4, len(x))
     if hi - lo < 3:
@@ -243,7 +370,19 @@ vertex = _vertex
 
 
 def zero_crossing(x: np.ndarray, y: np.ndarray) -> float:
-    """The sign change of ``y`` closest to ``x = 0`` (linear interpolation); NaN if none."""
+    """The sign change of ``y`` closest to ``x = 0`` (linear interpolation); NaN if none.
+
+    Parameters
+    ----------
+    x : array_like
+        Abscissae.
+    y : array_like
+        Ordinates.
+
+    Returns
+    -------
+    float
+    """
     ok = np.isfinite(y)
     x, y = x[ok], y[ok]
     idx = np.flatnonzero(np.sign(y[:-1]) * np.sign(y[1:]) < 0)
@@ -254,7 +393,19 @@ def zero_crossing(x: np.ndarray, y: np.ndarray) -> float:
 
 
 def fitted_order(x: np.ndarray, y: np.ndarray) -> float:
-    """Slope of ``log y`` against ``log x`` (least squares)."""
+    """Slope of ``log y`` against ``log x`` (least squares).
+
+    Parameters
+    ----------
+    x : array_like
+        Abscissae.
+    y : array_like
+        Ordinates.
+
+    Returns
+    -------
+    float
+    """
     return float(np.polyfit(np.log(x), np.log(y), 1)[0])
 
 
@@ -264,7 +415,17 @@ def _norm2(a: np.ndarray) -> np.ndarray:
 
 # --------------------------------------------------------------------------- key numbers
 def key_numbers(data: dict[str, dict[str, np.ndarray]]) -> dict[str, dict[str, Any]]:
-    """The figures' key numbers as plain floats and lists (JSON-serialisable)."""
+    """The figures' key numbers as plain floats and lists (JSON-serialisable).
+
+    Parameters
+    ----------
+    data : dict
+        Figure data (of :func:`compute`, or of one figure for the writers).
+
+    Returns
+    -------
+    dict
+    """
     d2, d3, d4 = data["fig2"], data["fig3"], data["fig4"]
     xi, d, h3, c = d2["xi"], d2["delta"], d2["h3"], d2["third"]
     i0, i1 = int(np.argmin(xi)), int(np.argmin(np.abs(xi - 0.1)))
@@ -320,7 +481,21 @@ def key_numbers(data: dict[str, dict[str, np.ndarray]]) -> dict[str, dict[str, A
 
 
 def summary(d2: dict, d3: dict, d4: dict) -> list[str]:
-    """Key numbers of the three figures, as lines of text."""
+    """Key numbers of the three figures, as lines of text.
+
+    Parameters
+    ----------
+    d2 : dict
+        Fig. 2 data.
+    d3 : dict
+        Fig. 3 data.
+    d4 : dict
+        Fig. 4 data.
+
+    Returns
+    -------
+    list of str
+    """
     lines = []
     xi, d, h3 = d2["xi"], d2["delta"], d2["h3"]
     i0, i1 = int(np.argmin(xi)), int(np.argmin(np.abs(xi - 0.1)))
@@ -375,7 +550,19 @@ def _figure(rows: int, height: float):
 
 
 def write_fig2(data: dict, out: Path) -> list[Path]:
-    """``fig2.png`` and ``fig2.csv`` in ``out``; returns their paths."""
+    """``fig2.png`` and ``fig2.csv`` in ``out``; returns their paths.
+
+    Parameters
+    ----------
+    data : dict
+        Figure data (of :func:`compute`, or of one figure for the writers).
+    out : path
+        Output directory.
+
+    Returns
+    -------
+    list of pathlib.Path
+    """
     out = Path(out)
     xi, d, h3, c = data["xi"], data["delta"], data["h3"], data["third"]
     fig, axes = _figure(3, 8)
@@ -400,7 +587,19 @@ def write_fig2(data: dict, out: Path) -> list[Path]:
 
 
 def write_fig3(data: dict, out: Path) -> list[Path]:
-    """``fig3.png`` and ``fig3.csv`` in ``out``; returns their paths."""
+    """``fig3.png`` and ``fig3.csv`` in ``out``; returns their paths.
+
+    Parameters
+    ----------
+    data : dict
+        Figure data (of :func:`compute`, or of one figure for the writers).
+    out : path
+        Output directory.
+
+    Returns
+    -------
+    list of pathlib.Path
+    """
     out = Path(out)
     th = data["theta0"]
     xl, xs = float(data["xi_large"]), float(data["xi_small"])
@@ -438,7 +637,19 @@ def write_fig3(data: dict, out: Path) -> list[Path]:
 
 
 def write_fig4(data: dict, out: Path) -> list[Path]:
-    """``fig4.png`` and ``fig4.csv`` in ``out``; returns their paths."""
+    """``fig4.png`` and ``fig4.csv`` in ``out``; returns their paths.
+
+    Parameters
+    ----------
+    data : dict
+        Figure data (of :func:`compute`, or of one figure for the writers).
+    out : path
+        Output directory.
+
+    Returns
+    -------
+    list of pathlib.Path
+    """
     out = Path(out)
     lam, d, hm = data["lam"], data["delta"], data["h3_model"]
     fine = np.linspace(lam.min(), lam.max(), 400)
@@ -479,6 +690,15 @@ def write_figures(
     ``fig2.png``/``fig2.csv`` … ``fig4.png``/``fig4.csv`` into ``out_dir`` (created if needed).
 
     Returns the key numbers (:func:`key_numbers`), each figure's entry with the names of its ``files``.
+
+    Parameters
+    ----------
+    out_dir : str or path
+        Output directory, created if needed.
+    grid : str
+        A grid name (``"quick"``, ``"default"``, ``"full"``).
+    data : dict
+        Figure data (of :func:`compute`, or of one figure for the writers).
     """
     grid_sizes(grid)
     data = compute(grid) if data is None else data
@@ -491,7 +711,18 @@ def write_figures(
 
 
 def main(argv: list[str] | None = None) -> dict[str, dict[str, Any]]:
-    """Command line: write the figures, print what was written and the key numbers; return them."""
+    """Command line: write the figures, print what was written and the key numbers; return them.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Arguments (default: ``sys.argv[1:]``).
+
+    Returns
+    -------
+    dict
+        The key numbers.
+    """
     parser = argparse.ArgumentParser(
         description="Reproduce Figs. 2, 3 and 4 of \"Purcell swimmer near a wall\" (section \"Numerical simulations\")."
     )

@@ -21,6 +21,24 @@ def ref_resistance(law: str, q: np.ndarray, lengths: Sequence[float], r: float =
     (eq. coefficients: ``law="wall"``; eq. 136: ``"wall-linearized"``), 48-node Gauss–Legendre per link.
 
     Plain NumPy; ``q`` may be complex (complex-step differentiation: every operation is analytic).
+
+    Parameters
+    ----------
+    law : str
+        ``"wall"`` (exact law) or ``"wall-linearized"`` (eq. 136).
+    q : array_like
+        State ``(x, y, θ, α₋, α₊)`` (complex for complex-step differentiation where noted).
+    lengths : sequence of float
+        Link lengths ``(L₋₁, L₀, L₁)``.
+    r : float, optional
+        Thickness of the links (``r = 0.01`` in the paper).
+    mu : float, optional
+        Viscosity.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (3, 5).
     """
     x, y, th, am, ap = q
     Ls = dict(zip((-1, 0, 1), (float(v) for v in lengths)))
@@ -62,7 +80,26 @@ def ref_resistance(law: str, q: np.ndarray, lengths: Sequence[float], r: float =
 
 
 def ref_fields(law: str, q: np.ndarray, lengths: Sequence[float], r: float = R, mu: float = MU) -> np.ndarray:
-    """``(h⁻, h⁺)`` rows, shape (2, 5): ``[−M⁻¹ g ; e]`` of :func:`ref_resistance`."""
+    """``(h⁻, h⁺)`` rows, shape (2, 5): ``[−M⁻¹ g ; e]`` of :func:`ref_resistance`.
+
+    Parameters
+    ----------
+    law : str
+        ``"wall"`` (exact law) or ``"wall-linearized"`` (eq. 136).
+    q : array_like
+        State ``(x, y, θ, α₋, α₊)`` (complex for complex-step differentiation where noted).
+    lengths : sequence of float
+        Link lengths ``(L₋₁, L₀, L₁)``.
+    r : float, optional
+        Thickness of the links (``r = 0.01`` in the paper).
+    mu : float, optional
+        Viscosity.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (2, 5).
+    """
     Rm = ref_resistance(law, q, lengths, r, mu)
     rigid = -np.linalg.solve(Rm[:, :3], Rm[:, 3:])
     eye = np.eye(2, dtype=rigid.dtype)
@@ -81,7 +118,26 @@ def _cs_jacobians(law, q, lengths, r=R, mu=MU, h=1e-30):
 
 
 def ref_bracket(law: str, q: np.ndarray, lengths: Sequence[float], r: float = R, mu: float = MU) -> np.ndarray:
-    """``[h⁻, h⁺] = Dh⁺·h⁻ − Dh⁻·h⁺`` of the reference fields (complex-step Jacobians)."""
+    """``[h⁻, h⁺] = Dh⁺·h⁻ − Dh⁻·h⁺`` of the reference fields (complex-step Jacobians).
+
+    Parameters
+    ----------
+    law : str
+        ``"wall"`` (exact law) or ``"wall-linearized"`` (eq. 136).
+    q : array_like
+        State ``(x, y, θ, α₋, α₊)`` (complex for complex-step differentiation where noted).
+    lengths : sequence of float
+        Link lengths ``(L₋₁, L₀, L₁)``.
+    r : float, optional
+        Thickness of the links (``r = 0.01`` in the paper).
+    mu : float, optional
+        Viscosity.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (5,).
+    """
     f = ref_fields(law, np.asarray(q, float), lengths, r, mu)
     J = _cs_jacobians(law, q, lengths, r, mu)
     return J[1] @ f[0] - J[0] @ f[1]
@@ -90,7 +146,28 @@ def ref_bracket(law: str, q: np.ndarray, lengths: Sequence[float], r: float = R,
 def ref_bracket3(law: str, q: np.ndarray, lengths: Sequence[float], r: float = R, mu: float = MU,
                  h: float = 1e-3) -> np.ndarray:
     """``(h4, h5) = ([h⁺,[h⁻,h⁺]], [h⁻,[h⁻,h⁺]])`` of the reference fields, shape (2, 5): the Jacobian of
-    :func:`ref_bracket` by a fourth-order central difference of step ``h``."""
+    :func:`ref_bracket` by a fourth-order central difference of step ``h``.
+
+    Parameters
+    ----------
+    law : str
+        ``"wall"`` (exact law) or ``"wall-linearized"`` (eq. 136).
+    q : array_like
+        State ``(x, y, θ, α₋, α₊)`` (complex for complex-step differentiation where noted).
+    lengths : sequence of float
+        Link lengths ``(L₋₁, L₀, L₁)``.
+    r : float, optional
+        Thickness of the links (``r = 0.01`` in the paper).
+    mu : float, optional
+        Viscosity.
+    h : float, optional
+        Step of the central difference.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (2, 5).
+    """
     q = np.asarray(q, float)
     b = ref_bracket(law, q, lengths, r, mu)
     cols = []
