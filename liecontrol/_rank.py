@@ -182,13 +182,13 @@ class RankReport:
 
     def __str__(self) -> str:
         """The plain-text report (:func:`liecontrol.report.rank_text`)."""
-        from .report._rank_text import rank_text  # rendering lives in report/
+        from .report import rank_text  # rendering lives in report/
 
         return rank_text(self)
 
     def to_markdown(self) -> str:
         """A Markdown report: the point, parameters, a table of words and the verdict (:func:`liecontrol.report.rank_markdown`)."""
-        from .report._rank_text import rank_markdown
+        from .report import rank_markdown
 
         return rank_markdown(self)
 

@@ -18,7 +18,7 @@ import re
 
 import pytest
 
-MODULES = ("liecontrol", "liecontrol.report", "swimmers", "swimmers.drag", "swimmers.paper")
+MODULES = ("liecontrol", "liecontrol.report", "liecontrol.symbolic", "liecontrol.checks", "swimmers", "swimmers.drag", "swimmers.paper")
 SECTION = re.compile(r"^(\s*)(Parameters|Attributes|Other Parameters)\n\1-{3,}\n", re.M)
 NEXT_SECTION = re.compile(r"^\s*[A-Z][A-Za-z ]+\n\s*-{3,}\s*$", re.M)
 

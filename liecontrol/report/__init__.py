@@ -14,12 +14,13 @@ form (LaTeX; in HTML drawn by matplotlib's mathtext).
 :class:`~liecontrol.LocusResult` as text (its ``str``).
 """
 
-from ._closed_forms import CLOSED_FORMS_SCHEMA
+from ._closed_forms import CLOSED_FORMS_SCHEMA, ClosedFormSection, compute_section, mentioned_names
 from ._figures import MissingDependencyError
 from ._formats import FORMATS
 from ._locus_text import locus_text
 from ._rank_report import rank_figures, rank_report
-from ._schema import REPORT_SCHEMA, STROKE_REPORT_SCHEMA
+from ._rank_text import rank_markdown, rank_text
+from ._schema import REPORT_SCHEMA, STROKE_REPORT_SCHEMA, dumps
 from ._singular import SPREAD_RATIO, ReportWarning, near_singular_warnings
 from ._stroke_report import stroke_report
 from ._sweep_figures import sweep_figure
@@ -38,4 +39,10 @@ __all__ = [
     "SPREAD_RATIO",
     "sweep_figure",
     "locus_text",
+    "rank_text",
+    "rank_markdown",
+    "ClosedFormSection",
+    "compute_section",
+    "mentioned_names",
+    "dumps",
 ]

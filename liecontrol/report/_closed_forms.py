@@ -310,7 +310,13 @@ class ClosedFormSection:
 
     # -------------------------------------------------------------- text
     def text_lines(self, indent: str = "  ") -> list[str]:
-        """Plain-text lines: the configuration, the definitions, every word's components (SymPy ``str``)."""
+        """Plain-text lines: the configuration, the definitions, every word's components (SymPy ``str``).
+
+        Parameters
+        ----------
+        indent : str
+            Prefix of every line.
+        """
         if self.form is None:
             return [f"{indent}not computed: {self.message}"]
         f = self.form
@@ -362,7 +368,15 @@ class ClosedFormSection:
 
     # -------------------------------------------------------------- Markdown
     def markdown_lines(self, level: int = 3, title: str = SECTION_TITLE) -> list[str]:
-        """Markdown: a heading, the configuration, a heading and a ``$$`` block per word, definitions, determinant."""
+        """Markdown: a heading, the configuration, a heading and a ``$$`` block per word, definitions, determinant.
+
+        Parameters
+        ----------
+        level : int
+            Heading level of the section (its words get ``level + 1``).
+        title : str
+            The section's heading.
+        """
         hashes = "#" * level
         lines = [f"{hashes} {md_escape(title)}", ""]
         f = self.form
@@ -392,7 +406,13 @@ class ClosedFormSection:
 
     # -------------------------------------------------------------- HTML
     def html(self, title: str = SECTION_TITLE) -> str:
-        """An HTML ``<section>``: every component drawn by mathtext (inline PNG) with its LaTeX source."""
+        """An HTML ``<section>``: every component drawn by mathtext (inline PNG) with its LaTeX source.
+
+        Parameters
+        ----------
+        title : str
+            The section's heading.
+        """
         f = self.form
         if f is None:
             return H.section(title, H.paragraph(f"Not computed: {self.message}"))

@@ -165,5 +165,15 @@ def _clean(obj: Any) -> Any:
 
 
 def dumps(data: dict[str, Any]) -> str:
-    """Strict JSON text (indent 2, UTF-8 characters kept, non-finite numbers as null)."""
+    """Strict JSON text (indent 2, UTF-8 characters kept, non-finite numbers as null).
+
+    Parameters
+    ----------
+    data : dict
+        JSON-like data (NumPy scalars and arrays are converted).
+
+    Returns
+    -------
+    str
+    """
     return json.dumps(_clean(data), indent=2, ensure_ascii=False, allow_nan=False) + "\n"
