@@ -94,7 +94,7 @@ class Context:
         self.symbolic_seconds: dict[str, float] = {}  # wall time of each closed form used (when computed)
 
     def form(self, name: str) -> tuple[Any, str | None]:
-        """The closed form ``name`` of :data:`FORMS` (a ``liecontrol._symbolic.ClosedForm``, or the ``Locus``
+        """The closed form ``name`` of :data:`FORMS` (a ``liecontrol.ClosedForm``, or the ``Locus``
         for ``"locus"``) and ``None``, or ``None`` and why it could not be computed (e.g. a
         ``SimplificationTimeout`` after :data:`SYMBOLIC_TIMEOUT` seconds). Computed once per run, and memoised
         for the process (:func:`symbolic_timings`).

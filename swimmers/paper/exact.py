@@ -30,7 +30,7 @@ __all__ = ["SYMBOLIC_TIMEOUT", "FORMS", "SYMBOLIC_METHOD", "LAW_NAMES", "memoise
            "sym_lambda_star"]
 
 SYMBOLIC_TIMEOUT = 60.0
-"""Time budget in seconds of each closed form of the model (``liecontrol._symbolic.closed_form``)."""
+"""Time budget in seconds of each closed form of the model (``liecontrol.closed_form``)."""
 
 _AT0 = {"theta": 0, "alpha_m": 0, "alpha_p": 0}  # the aligned configuration s⁰ (x, y kept)
 _PAPER_LENGTHS = {"L_m": "L", "L_0": "lam*L", "L_p": "L"}  # the paper's parametrisation
@@ -51,7 +51,7 @@ FORMS: dict[str, str] = {
 """The closed forms of the model the claims compare with (all at θ = α = 0; ``L₋₁ = L₁ = L``, ``L₀ = λL``
 unless the lengths are symbolic; ``ℓ = log(2y/r)`` a symbol)."""
 
-SYMBOLIC_METHOD = "the model's closed form from liecontrol._symbolic.closed_form, see the method note"
+SYMBOLIC_METHOD = "the model's closed form from liecontrol.closed_form, see the method note"
 
 _FORM_MEMO: dict[tuple[str, float], tuple[Any, str | None, float]] = {}
 LAW_NAMES = {"lin": "linearised law", "exact": "exact law", "free": "free law"}

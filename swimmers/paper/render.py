@@ -27,7 +27,7 @@ METHOD = (
     "also on the other law where they differ. The independent check is a second implementation of the printed "
     "densities in NumPy (Gauss–Legendre quadrature, no CasADi or automatic differentiation) with brackets by "
     "complex-step and finite differences. Closed forms are also compared exactly: "
-    "`liecontrol._symbolic.closed_form` evaluates the model's CasADi algorithm (the AD brackets included) in exact "
+    "`liecontrol.closed_form` evaluates the model's CasADi algorithm (the AD brackets included) in exact "
     "rational arithmetic at θ = α = 0, with ℓ = log(2y/r) kept as a symbol and L₋₁ = L₁ = L, L₀ = λL (or "
     "symbolic lengths), and SymPy cancels its difference with the printed formula (typed in from the same "
     "expressions as the numeric reference); no SymPy model is written by hand. Each closed form has a budget of "

@@ -229,7 +229,7 @@ EXACT_PHRASES = {
 def test_exact_comparisons_are_in_the_evidence(claims, cid):
     ev = claims[cid].evidence
     assert "not decided symbolically" not in ev
-    assert "liecontrol._symbolic.closed_form" in ev or cid == "p_positive" and "closed_form_locus" in ev
+    assert "liecontrol.closed_form" in ev or cid == "p_positive" and "closed_form_locus" in ev
     for phrase in EXACT_PHRASES[cid]:
         assert phrase in ev, (cid, phrase)
 
