@@ -36,15 +36,7 @@ import numpy as np
 from .._system import DriftlessSystem
 from .._threads import SYMBOLIC_LOCK
 from ._exact import rational_values
-from ._interval import (
-    Uncertifiable,
-    contains_zero,
-    interval_det,
-    interval_ends,
-    interval_matrix,
-    interval_number,
-    interval_precision,
-)
+from ._interval import contains_zero, enclose_det, interval_ends, interval_number, interval_precision
 
 __all__ = ["Decision", "certify_minor", "certify_rank", "choose_rows", "exact_ranks", "PRECISIONS", "DECISIONS"]
 
@@ -222,13 +214,9 @@ def certify_minor(
             for i, nm in enumerate(system.param_names):
                 v = float(params[nm])
                 leaves[system.params[i].element_hash()] = interval_number(v, exact=Fraction(repr(v)))
-            try:
-                det = interval_det(interval_matrix(expr, leaves))
-            except Uncertifiable as exc:
-                reason = str(exc)
-                continue
-            except (ValueError, ZeroDivisionError, TypeError) as exc:
-                reason = f"interval evaluation failed ({exc})"
+            det, why = enclose_det(expr, leaves)
+            if det is None:
+                reason = why
                 continue
             lo, hi = interval_ends(det)
             if not contains_zero(det):

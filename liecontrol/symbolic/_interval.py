@@ -5,14 +5,14 @@
 - :func:`interval_ends`, :func:`hull`, :func:`interval_number`,
   :func:`contains_zero`, :func:`interval_sign`: end points, hulls, the
   interval of a double and of the simple number it stands for, decisions;
-- :class:`IntervalBackend`, :func:`interval_matrix`, :func:`interval_det`:
-  the rigorous semantics of the CasADi operations, an SX matrix enclosed, a
-  determinant by interval Gaussian elimination (the certified rank test);
+- :func:`enclose_det`: the determinant of an SX matrix enclosed (the
+  rigorous semantics of the CasADi operations, then interval Gaussian
+  elimination), or why it cannot be (the certified rank test);
 - :func:`sympy_interval`: a SymPy expression enclosed (the certified roots of
   :func:`~liecontrol.symbolic.closed_form_locus`).
 
-An operation whose enclosure cannot be computed rigorously raises
-:class:`Uncertifiable`.
+An operation whose enclosure cannot be computed rigorously stops the
+enclosure (an internal signal: :func:`enclose_det` returns the reason).
 """
 
 from __future__ import annotations
@@ -32,13 +32,10 @@ from .._errors import SymbolicError
 from ._algorithm import algorithm, op_name, recognise_constant, run_algorithm
 
 __all__ = [
-    "IntervalBackend",
-    "Uncertifiable",
     "contains_zero",
+    "enclose_det",
     "hull",
-    "interval_det",
     "interval_ends",
-    "interval_matrix",
     "interval_number",
     "interval_precision",
     "interval_sign",
@@ -131,7 +128,7 @@ def interval_number(value: float, exact: Fraction | None = None, pi_multiple: Fr
     return x
 
 
-class Uncertifiable(Exception):
+class _Uncertifiable(Exception):
     """An operation has no rigorous enclosure at its argument intervals (e.g. a division by one containing 0)."""
 
 
@@ -231,13 +228,13 @@ def sympy_interval(expr: sp.Expr, env: Mapping[sp.Symbol, Any]) -> Any:
     raise SymbolicError(f"cannot evaluate {type(expr).__name__} in interval arithmetic")
 
 
-class IntervalBackend:
+class _IntervalBackend:
     """Rigorous interval semantics of the CasADi operations (``mpmath.iv`` at its current precision).
 
     A backend of :func:`~liecontrol.symbolic._algorithm.run_algorithm`: a
     constant is the hull of the double and of the simple number it stands for
     (:func:`~liecontrol.symbolic.recognise_constant`); an operation without a
-    rigorous enclosure raises :class:`Uncertifiable`.
+    rigorous enclosure raises :class:`_Uncertifiable`.
     """
 
     def const(self, c: float) -> Any:
@@ -253,7 +250,7 @@ class IntervalBackend:
         mpmath.iv.mpf
         """
         if not math.isfinite(c):
-            raise Uncertifiable(f"non-finite constant {c}")
+            raise _Uncertifiable(f"non-finite constant {c}")
         rec = recognise_constant(c)
         if rec is None:
             return interval_number(c)
@@ -284,7 +281,7 @@ class IntervalBackend:
             return x * a[1]
         if op == ca.OP_DIV:
             if contains_zero(a[1]):
-                raise Uncertifiable("division by an interval containing 0")
+                raise _Uncertifiable("division by an interval containing 0")
             return x / a[1]
         if op == ca.OP_NEG:
             return -x
@@ -294,7 +291,7 @@ class IntervalBackend:
             return 2 * x
         if op == ca.OP_INV:
             if contains_zero(x):
-                raise Uncertifiable("division by an interval containing 0")
+                raise _Uncertifiable("division by an interval containing 0")
             return 1 / x
         if op in (ca.OP_POW, ca.OP_CONSTPOW):
             e = a[1]
@@ -302,20 +299,20 @@ class IntervalBackend:
             if e0 == e1 and e0 == int(e0):
                 k = int(e0)
                 if k < 0 and contains_zero(x):
-                    raise Uncertifiable("negative power of an interval containing 0")
+                    raise _Uncertifiable("negative power of an interval containing 0")
                 return x**k if k >= 0 else 1 / x ** (-k)
             if interval_ends(x)[0] <= 0:
-                raise Uncertifiable("non-integer power of an interval reaching 0 or below")
+                raise _Uncertifiable("non-integer power of an interval reaching 0 or below")
             return iv.exp(e * iv.log(x))
         if op == ca.OP_SQRT:
             if interval_ends(x)[0] < 0:
-                raise Uncertifiable("square root of an interval reaching below 0")
+                raise _Uncertifiable("square root of an interval reaching below 0")
             return iv.sqrt(x)
         if op == ca.OP_EXP:
             return iv.exp(x)
         if op == ca.OP_LOG:
             if interval_ends(x)[0] <= 0:
-                raise Uncertifiable("logarithm of an interval reaching 0 or below")
+                raise _Uncertifiable("logarithm of an interval reaching 0 or below")
             return iv.log(x)
         if op == ca.OP_LOG1P:
             return self.apply(ca.OP_LOG, [1 + x])
@@ -331,12 +328,12 @@ class IntervalBackend:
             return iv.atan(x)
         if op == ca.OP_ATAN2:
             if contains_zero(a[1]) and contains_zero(x):
-                raise Uncertifiable("atan2 at an interval containing the origin")
+                raise _Uncertifiable("atan2 at an interval containing the origin")
             return iv.atan2(x, a[1])
         if op in (ca.OP_ASIN, ca.OP_ACOS):
             s = 1 - x**2
             if interval_ends(s)[0] <= 0:
-                raise Uncertifiable("asin/acos of an interval reaching ±1")
+                raise _Uncertifiable("asin/acos of an interval reaching ±1")
             r = iv.sqrt(s)
             return iv.atan2(x, r) if op == ca.OP_ASIN else iv.atan2(r, x)
         if op in (ca.OP_SINH, ca.OP_COSH, ca.OP_TANH):
@@ -385,11 +382,11 @@ class IntervalBackend:
             return iv.mpf([f(lo), f(hi)])
         if op == ca.OP_LIFT:
             return x
-        raise Uncertifiable(f"operation {op_name(op)!r} has no rigorous interval version here")
+        raise _Uncertifiable(f"operation {op_name(op)!r} has no rigorous interval version here")
 
 
-def interval_matrix(expr: ca.SX, leaves: Mapping[int, Any]) -> list[list[Any]]:
-    """An SX matrix enclosed entry by entry (its algorithm run over :class:`IntervalBackend`).
+def _interval_matrix(expr: ca.SX, leaves: Mapping[int, Any]) -> list[list[Any]]:
+    """An SX matrix enclosed entry by entry (its algorithm run over :class:`_IntervalBackend`).
 
     Parameters
     ----------
@@ -404,7 +401,7 @@ def interval_matrix(expr: ca.SX, leaves: Mapping[int, Any]) -> list[list[Any]]:
         Rows of the enclosure (structural zeros as the interval [0, 0]).
     """
     alg = algorithm(expr)
-    vals = run_algorithm(alg, [leaves[s.element_hash()] for s in alg.inputs], IntervalBackend())
+    vals = run_algorithm(alg, [leaves[s.element_hash()] for s in alg.inputs], _IntervalBackend())
     rows, cols = alg.shape
     mat = [[mpmath.iv.mpf(0)] * cols for _ in range(rows)]
     for (r, c), v in zip(alg.positions, vals):
@@ -412,7 +409,7 @@ def interval_matrix(expr: ca.SX, leaves: Mapping[int, Any]) -> list[list[Any]]:
     return mat
 
 
-def interval_det(mat: list[list[Any]]) -> Any:
+def _interval_det(mat: list[list[Any]]) -> Any:
     """Determinant of a square interval matrix by Gaussian elimination, pivots by largest midpoint.
 
     Parameters
@@ -427,7 +424,7 @@ def interval_det(mat: list[list[Any]]) -> Any:
 
     Raises
     ------
-    Uncertifiable
+    _Uncertifiable
         A pivot interval contains 0.
     """
     a = [row[:] for row in mat]
@@ -436,7 +433,7 @@ def interval_det(mat: list[list[Any]]) -> Any:
     for k in range(n):
         piv = max(range(k, n), key=lambda i: abs(sum(interval_ends(a[i][k]))))
         if contains_zero(a[piv][k]):
-            raise Uncertifiable("a pivot interval contains 0")
+            raise _Uncertifiable("a pivot interval contains 0")
         if piv != k:
             a[k], a[piv] = a[piv], a[k]
             det = -det
@@ -447,3 +444,30 @@ def interval_det(mat: list[list[Any]]) -> Any:
             for j in range(k + 1, n):
                 a[i][j] = a[i][j] - f * a[k][j]
     return det
+
+
+def enclose_det(expr: ca.SX, leaves: Mapping[int, Any]) -> tuple[Any | None, str]:
+    """An enclosure of the determinant of a square SX matrix at interval inputs, or why there is none.
+
+    Parameters
+    ----------
+    expr : casadi.SX
+        A square matrix (e.g. a minor of the bracket matrix).
+    leaves : mapping of int to mpmath.iv.mpf
+        An interval for every free symbol, by element hash.
+
+    Returns
+    -------
+    det : mpmath.iv.mpf or None
+        The enclosure (at the current precision), None when an operation has
+        no rigorous enclosure there (a division by an interval containing 0, a
+        pivot containing 0, ...) or the interval evaluation failed.
+    reason : str
+        Why ``det`` is None (empty otherwise).
+    """
+    try:
+        return _interval_det(_interval_matrix(expr, leaves)), ""
+    except _Uncertifiable as exc:
+        return None, str(exc)
+    except (ValueError, ZeroDivisionError, TypeError) as exc:
+        return None, f"interval evaluation failed ({exc})"

@@ -1,4 +1,4 @@
-"""SymPy translation of CasADi expressions and systems: :func:`to_sympy`, :func:`system_to_sympy`, :func:`bracket_sympy`.
+"""SymPy translation of CasADi expressions and systems: `to_sympy`, `system_to_sympy`, `bracket_sympy`.
 
 :func:`to_sympy` translates an SX expression (scalar or matrix) into SymPy by
 walking its algorithm (one SymPy operation per CasADi instruction, shared
