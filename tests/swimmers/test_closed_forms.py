@@ -26,7 +26,7 @@ import sympy as sp
 from scipy.optimize import brentq
 
 import liecontrol as lc
-from liecontrol._symbolic import SimplificationTimeout, closed_form, closed_form_locus
+from liecontrol.symbolic import SimplificationTimeout, closed_form, closed_form_locus
 from swimmers.paper import context
 from swimmers.chain import LinkChain
 
