@@ -14,7 +14,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from ._errors import InvalidInputError, LieControlError, SimulationError, ValidityError
+from ._errors import InvalidInputError, SimulationError, ValidityError
 from ._stroke import Stroke
 from ._checks import check_system, unit_interval
 from ._compile import native

@@ -72,6 +72,24 @@ class SynthesisResult:
         """True when the controls return the shape to its start (``∫ u dt = 0``)."""
         return self.stroke.is_closed()
 
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-serialisable dictionary (the command line's ``synthesize --format json`` without ``system``)."""
+        return {
+            "x0": self.x0.tolist(),
+            "target": self.target.tolist(),
+            "final": self.final.tolist(),
+            "words": list(self.words),
+            "coefficients": self.coefficients.tolist(),
+            "amplitudes": self.amplitudes.tolist(),
+            "error_before": self.error_before,
+            "error_after": self.error_after,
+            "iterations": self.iterations,
+            "converged": self.converged,
+            "closed": self.closed,
+            "effort": self.effort,
+            "stroke": self.stroke.to_dict(),
+        }
+
     def summary(self) -> str:
         """One paragraph: errors before and after refinement, segments, effort."""
         return (
@@ -324,6 +342,17 @@ class SteerResult:
     def error(self) -> float:
         """``|final − target|``."""
         return float(np.linalg.norm(self.final - self.target))
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-serialisable dictionary: start, target, end state, error, number of gait cycles, the stroke."""
+        return {
+            "start": self.states[0].tolist(),
+            "target": self.target.tolist(),
+            "final": self.final.tolist(),
+            "error": self.error,
+            "cycles": len(self.steps),
+            "stroke": self.stroke.to_dict(),
+        }
 
 
 def steer(

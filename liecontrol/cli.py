@@ -14,8 +14,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from collections.abc import Mapping, Sequence
-from importlib.metadata import entry_points
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -420,7 +419,7 @@ def _keep_items(
 
 
 def _closed_form_brackets(args: argparse.Namespace) -> None:
-    from .report._closed_forms import CLOSED_FORMS_SCHEMA, compute_section, mentioned_names
+    from .report import CLOSED_FORMS_SCHEMA, compute_section, mentioned_names
     from .symbolic import SimplificationTimeout, SymbolicError, apply_parametrisation
 
     given = _symbolic_assignments(args.param, "--param")
@@ -488,7 +487,7 @@ def _closed_form_brackets(args: argparse.Namespace) -> None:
     except SymbolicError as exc:
         raise _UsageError(f"--closed-form: {exc}") from None
     if args.format == "json":
-        from .report._schema import dumps
+        from .report import dumps
 
         _emit(dumps({"schema": CLOSED_FORMS_SCHEMA, "system": system.name, **section.to_dict()}), args.output)
     elif args.format == "latex":
@@ -508,27 +507,9 @@ def _cmd_brackets(args: argparse.Namespace) -> None:
     system, point = _system_and_point(args)
     words = args.word or hall_basis(list(system.field_names), args.depth)
     values = np.atleast_2d(system.evaluate(list(words), point))
-    if args.format == "json":
-        payload = {
-            "system": system.name,
-            "point": dict(zip(system.state_names, map(float, point))),
-            "params": dict(system.param_defaults),
-            "brackets": [{"word": w, "value": [float(v) for v in val]} for w, val in zip(words, values)],
-        }
-        _emit(json.dumps(payload, indent=2), args.output)
-        return
-    head = ["word", *system.state_names]
-    rows = [[w, *(f"{v + 0.0:.6g}" for v in val)] for w, val in zip(words, values)]
-    if args.format == "markdown":
-        lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-        lines += ["| " + " | ".join([f"`{r[0]}`", *r[1:]]) + " |" for r in rows]
-    else:
-        table = [head, *rows]
-        widths = [max(len(r[i]) for r in table) for i in range(len(head))]
-        lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in table]
-        pt = ", ".join(f"{k}={v:.6g}" for k, v in zip(system.state_names, point))
-        lines.insert(0, f"brackets of {system.name!r} at ({pt})")
-    _emit("\n".join(lines), args.output)
+    from .report import brackets_text
+
+    _emit(brackets_text(system, list(words), values, point, fmt=args.format), args.output)
 
 
 def _load_stroke(path: str, system: Any) -> Stroke:
@@ -564,35 +545,11 @@ def _cmd_synthesize(args: argparse.Namespace) -> None:
     direction = _vector(args.direction, "--direction")
     res = synthesize(system, point, direction, args.size, refine=not args.no_refine, jit=args.jit)
     if args.format == "json":
-        payload = {
-            "system": system.name,
-            "x0": res.x0.tolist(),
-            "target": res.target.tolist(),
-            "final": res.final.tolist(),
-            "words": list(res.words),
-            "coefficients": res.coefficients.tolist(),
-            "amplitudes": res.amplitudes.tolist(),
-            "error_before": res.error_before,
-            "error_after": res.error_after,
-            "iterations": res.iterations,
-            "converged": res.converged,
-            "closed": res.closed,
-            "effort": res.effort,
-            "stroke": res.stroke.to_dict(),
-        }
-        _emit(json.dumps(payload, indent=2), args.output)
+        _emit(json.dumps({"system": system.name, **res.to_dict()}, indent=2), args.output)
         return
-    lines = [
-        f"synthesized stroke for {system.name!r}: displacement {args.size:g} · ({', '.join(f'{v:g}' for v in direction)})",
-        res.summary(),
-        "words and signed amplitudes: " + ", ".join(f"{w}: {a:+.6g}" for w, a in zip(res.words, res.amplitudes)),
-        "segments (duration: controls " + ", ".join(system.field_names) + "):",
-        *(f"  {d:g}: " + ", ".join(f"{u:+.6g}" for u in c) for d, c in zip(res.stroke.durations, res.stroke.controls)),
-    ]
-    text = "\n".join(lines)
-    if args.format == "markdown":
-        text = "```\n" + text + "\n```"
-    _emit(text, args.output)
+    from .report import synthesis_text
+
+    _emit(synthesis_text(system, res, args.size, direction, fmt=args.format), args.output)
 
 
 def _cmd_steer(args: argparse.Namespace) -> None:
@@ -602,26 +559,11 @@ def _cmd_steer(args: argparse.Namespace) -> None:
     goal = system.point(_assignments(args.to, "--to"), what="--to", base=start)
     res = steer(system, start, goal, max_step=args.max_step, progress=not args.quiet, jit=args.jit)
     if args.format == "json":
-        payload = {
-            "system": system.name,
-            "start": start.tolist(),
-            "target": goal.tolist(),
-            "final": res.final.tolist(),
-            "error": res.error,
-            "cycles": len(res.steps),
-            "stroke": res.stroke.to_dict(),
-        }
-        _emit(json.dumps(payload, indent=2), args.output)
+        _emit(json.dumps({"system": system.name, **res.to_dict()}, indent=2), args.output)
         return
-    syntheses = {id(s): s for s in res.steps}
-    text = "\n".join(
-        [
-            f"steered {system.name!r} from {system.format_point(start)} to {system.format_point(res.final)}",
-            f"error {res.error:.2e}; {len(res.steps)} gait cycles from {len(syntheses)} syntheses; stroke of "
-            f"{res.stroke.n_segments} segments, T = {res.stroke.total_time:g}, closed: {res.stroke.is_closed()}",
-        ]
-    )
-    _emit(text, args.output)
+    from .report import steer_text
+
+    _emit(steer_text(system, res), args.output)
 
 
 def _cmd_sweep(args: argparse.Namespace) -> None:

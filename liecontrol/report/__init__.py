@@ -11,9 +11,12 @@ documented in :mod:`liecontrol.report._schema` and ``docs/report-schema.md``.
 form (LaTeX; in HTML drawn by matplotlib's mathtext).
 :func:`sweep_figure` draws a :class:`~liecontrol.SweepResult` (what its
 ``plot`` saves) and :func:`locus_text` writes a
-:class:`~liecontrol.LocusResult` as text (its ``str``).
+:class:`~liecontrol.LocusResult` as text (its ``str``). :func:`rank_text`,
+:func:`brackets_text`, :func:`synthesis_text` and :func:`steer_text` are the
+plain renderings the command line prints.
 """
 
+from ._brackets_text import brackets_text
 from ._closed_forms import CLOSED_FORMS_SCHEMA, ClosedFormSection, compute_section, mentioned_names
 from ._figures import MissingDependencyError
 from ._formats import FORMATS
@@ -24,6 +27,7 @@ from ._schema import REPORT_SCHEMA, STROKE_REPORT_SCHEMA, dumps
 from ._singular import SPREAD_RATIO, ReportWarning, near_singular_warnings
 from ._stroke_report import stroke_report
 from ._sweep_figures import sweep_figure
+from ._synthesis_text import steer_text, synthesis_text
 
 __all__ = [
     "rank_report",
@@ -45,4 +49,7 @@ __all__ = [
     "compute_section",
     "mentioned_names",
     "dumps",
+    "brackets_text",
+    "synthesis_text",
+    "steer_text",
 ]

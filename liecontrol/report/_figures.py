@@ -14,7 +14,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import TYPE_CHECKING, Any
 
-from .._errors import InvalidInputError, OptionalDependencyError
+from .._errors import OptionalDependencyError
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.figure import Figure

@@ -23,21 +23,23 @@ FORMATS: tuple[str, ...] = ("text", "markdown", "html", "json")
 """The output formats every report function accepts."""
 
 
-def check_format(fmt: Any) -> str:
-    """``fmt`` if it is one of :data:`FORMATS`, else an :class:`~liecontrol.InvalidInputError`.
+def check_format(fmt: Any, formats: Sequence[str] = FORMATS) -> str:
+    """``fmt`` if it is one of ``formats``, else an :class:`~liecontrol.InvalidInputError`.
 
     Parameters
     ----------
     fmt : object
         The requested format.
+    formats : sequence of str
+        The accepted formats (default :data:`FORMATS`).
 
     Returns
     -------
     str
         The format.
     """
-    if not isinstance(fmt, str) or fmt not in FORMATS:
-        raise InvalidInputError(f"`fmt` must be one of {', '.join(map(repr, FORMATS))}, got {fmt!r}")
+    if not isinstance(fmt, str) or fmt not in formats:
+        raise InvalidInputError(f"`fmt` must be one of {', '.join(map(repr, formats))}, got {fmt!r}")
     return fmt
 
 
