@@ -24,6 +24,7 @@ from ._errors import UnknownSystemError as UnknownSystemError
 from ._errors import UnsupportedOperationError as UnsupportedOperationError
 from ._errors import ValidityError as ValidityError
 from ._errors import WordError as WordError
+from ._evaluation import Evaluator as Evaluator
 from ._papers import Claim as Claim
 from ._papers import PaperPlugin as PaperPlugin
 from ._papers import PaperResult as PaperResult
@@ -44,12 +45,11 @@ from ._synthesis import SteerResult as SteerResult
 from ._synthesis import SynthesisResult as SynthesisResult
 from ._synthesis import steer as steer
 from ._synthesis import synthesize as synthesize
-from ._evaluation import Evaluator as Evaluator
 from ._loci import LocusPoint as LocusPoint
 from ._loci import LocusResult as LocusResult
 from ._loci import singular_locus as singular_locus
-from ._sweep import SweepResult as SweepResult
 from ._sweep import sweep as sweep
+from ._sweep_result import SweepResult as SweepResult
 from ._system import DriftlessSystem as DriftlessSystem
 from ._words import format_word as format_word
 from ._words import parse_word as parse_word

@@ -21,17 +21,17 @@ from typing import Any
 import numpy as np
 
 from ._checks import check_bool, check_system, positive_int, unit_interval
-from ._errors import InvalidInputError, OptionalDependencyError
+from ._errors import InvalidInputError
 from ._grid import Grid, parse_grid
 from ._rank import DEFAULT_TOL
 from ._stroke import Stroke
 from ._sweep_rank import RANK_ARRAYS, rank_chunk
-from ._sweep_result import SCHEMA, SweepResult
+from ._sweep_result import SweepResult
 from ._sweep_strokes import STROKE_ATOL, STROKE_RTOL, stroke_chunk, strokes_for_grid
 from ._sweep_tasks import SweepTask, check_executor, check_progress, chunks, execute
 from ._system import DriftlessSystem
 
-__all__ = ["sweep", "SweepResult", "OptionalDependencyError", "DEFAULT_CHUNK_SIZE", "RANK_ARRAYS", "SCHEMA"]
+__all__ = ["sweep", "DEFAULT_CHUNK_SIZE"]
 
 DEFAULT_CHUNK_SIZE = 500
 """Grid points per task when ``chunk_size`` is not given."""

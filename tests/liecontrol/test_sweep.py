@@ -21,7 +21,7 @@ import pytest
 
 import liecontrol as lc
 from liecontrol import InvalidInputError, ValidityError, commutator_stroke, rank_test, simulate
-from liecontrol._sweep import OptionalDependencyError, SweepResult, sweep
+from liecontrol import OptionalDependencyError, SweepResult, sweep
 from tests.helpers import random_fields_system
 
 
