@@ -32,7 +32,6 @@ from . import _html as H
 from ._formats import md_escape
 
 if TYPE_CHECKING:  # pragma: no cover
-    import sympy as sp
 
     from .._rank import RankReport
     from .._system import DriftlessSystem
