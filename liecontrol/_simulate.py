@@ -2,12 +2,9 @@
 
 from __future__ import annotations
 
-import contextlib
-import os
-import sys
 import threading
 from collections import OrderedDict
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -19,6 +16,7 @@ from ._stroke import Stroke
 from ._checks import check_system, unit_interval
 from ._compile import native
 from ._system import DriftlessSystem
+from ._quiet import quiet_native_stderr
 from ._threads import BufferedCall, casadi_name, map_function, map_threads
 
 __all__ = ["simulate", "SimulationResult", "SimulationError", "WATCH_POINTS"]
@@ -27,39 +25,6 @@ WATCH_POINTS = 8
 """Points per segment at which validity conditions are checked (and dense output is given)."""
 
 _CACHE_SIZE = 16
-
-
-_DEVNULL: list[int] = []
-
-
-def _devnull() -> int:
-    """A file descriptor open on the null device (opened once per process)."""
-    if not _DEVNULL:
-        _DEVNULL.append(os.open(os.devnull, os.O_WRONLY))
-    return _DEVNULL[0]
-
-
-@contextlib.contextmanager
-def _quiet_native_stderr() -> Iterator[None]:
-    """Send the C-level standard error to /dev/null for the duration.
-
-    CasADi prints the inputs of every function of the call stack to the C
-    ``stderr`` when an integrator fails (a swimmer hitting the wall); the
-    failure itself is reported by :func:`simulate` as an exception.
-    """
-    try:
-        fd = sys.__stderr__.fileno()
-    except (AttributeError, OSError, ValueError):  # no real file descriptor (notebooks, captured streams)
-        yield
-        return
-    sys.stderr.flush()
-    saved = os.dup(fd)
-    try:
-        os.dup2(_devnull(), fd)
-        yield
-    finally:
-        os.dup2(saved, fd)
-        os.close(saved)
 
 
 @dataclass(frozen=True)
@@ -277,7 +242,7 @@ def simulate(
     P = np.repeat(pmat, K, axis=1)  # (p, N·K)
     fn = sim.stroke_call(K, N)
     try:
-        with _quiet_native_stderr():
+        with quiet_native_stderr():
             ends, grid, valid = fn(pts.T, U, T, P)
         failed = False
     except RuntimeError:
@@ -333,7 +298,7 @@ def _locate_failure(sim: _Simulator, stroke: Stroke, x0: np.ndarray, p: np.ndarr
 
     def advance(xs: np.ndarray, u: np.ndarray, tau: float) -> np.ndarray | None:
         try:
-            with _quiet_native_stderr():
+            with quiet_native_stderr():
                 out = np.asarray(sim.segment(xs, u, tau, p)[0]).ravel()
         except RuntimeError:
             return None
@@ -343,7 +308,7 @@ def _locate_failure(sim: _Simulator, stroke: Stroke, x0: np.ndarray, p: np.ndarr
         end = advance(x, u, dur)
         grid_ok = end is not None
         if grid_ok:
-            with _quiet_native_stderr():
+            with quiet_native_stderr():
                 _, g, v = sim.segment(x, u, dur, p)
             g, v = np.asarray(g), np.asarray(v)
             grid_ok = bool(np.isfinite(g).all() and (v.size == 0 or (v > 0).all()))
