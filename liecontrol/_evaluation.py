@@ -8,6 +8,9 @@ and the copies that differ only in parameter defaults share it). It owns:
 - the compiled functions ``(x, p) -> (values (n, K), validity (c, 1))`` of word
   sets (one ``cse`` per set), their native (C) versions, their CasADi maps over
   batches and their single-point buffered callers (one per thread),
+- the compiled input metric ``(x, p) -> (Q (m, m), validity (c, 1))`` and its
+  single-point callers and maps (:meth:`Evaluator.metric_function`,
+  :meth:`Evaluator.metric_values`),
 - the serialised structure of the model (for pickling and cache keys),
 - typed memo slots that other modules use for their own per-system caches
   (:meth:`Evaluator.memo`): the rank test's plans, the simulators, the
@@ -28,14 +31,17 @@ from typing import Any, TypeVar
 import casadi as ca
 import numpy as np
 
-from ._errors import ValidityError
+from ._errors import InvalidInputError, ValidityError
 from ._threads import SYMBOLIC_LOCK, BufferedCall, casadi_name, map_function, map_threads
 from ._words import Tree, format_word, parse_word
 
-__all__ = ["Evaluator", "MAP_CACHE_SIZE"]
+__all__ = ["Evaluator", "MAP_CACHE_SIZE", "METRIC_KEY"]
 
 MAP_CACHE_SIZE = 8
 """Mapped (batched) functions kept per system, least recently used dropped first."""
+
+METRIC_KEY = ("<metric>",)
+"""The key of the metric's single-point callers and maps next to those of word sets (never a canonical word)."""
 
 T = TypeVar("T")
 
@@ -55,6 +61,8 @@ class Evaluator:
         Validity conditions: expression (every entry must be > 0) and description.
     state_names, param_names : tuple of str
         Names of the coordinates and parameters.
+    metric : casadi.SX, shape (m, m), optional
+        The checked input metric (symmetric), or None.
     """
 
     def __init__(
@@ -66,6 +74,7 @@ class Evaluator:
         validity: Mapping[str, tuple[ca.SX, str]],
         state_names: tuple[str, ...],
         param_names: tuple[str, ...],
+        metric: ca.SX | None = None,
     ) -> None:
         self._name = name
         self._state = state
@@ -74,6 +83,8 @@ class Evaluator:
         self._validity = validity
         self._state_names = state_names
         self._param_names = param_names
+        self._metric = metric
+        self._metric_function: ca.Function | None = None
         self._single = threading.local()
         self._brackets: dict[Tree, ca.SX] = {}
         self._functions: dict[tuple[str, ...], ca.Function] = {}
@@ -113,6 +124,7 @@ class Evaluator:
             "functions": self._functions,
             "maps": self._maps,
             "natives": self._natives,
+            "metric": {} if self._metric_function is None else {METRIC_KEY: self._metric_function},
             "canonical": self._canonical,
             "single": getattr(self._single, "calls", {}),
             **self._memo,
@@ -283,6 +295,80 @@ class Evaluator:
             maps.popitem(last=False)
         return fn
 
+    # ---------------------------------------------------------------- metric
+    def metric_function(self) -> ca.Function:
+        """Function ``(x, p) -> (metric (m, m), validity (c, 1))`` of the input metric (built once, cached).
+
+        Returns
+        -------
+        casadi.Function
+
+        Raises
+        ------
+        InvalidInputError
+            If the model declares no metric.
+        """
+        if self._metric_function is None:
+            if self._metric is None:
+                raise InvalidInputError(f"system {self._name!r} declares no input metric")
+            with SYMBOLIC_LOCK:
+                checks = [ca.mmin(e) for e, _ in self._validity.values()]
+                self._metric_function = ca.Function(
+                    f"{casadi_name(self._name)}_metric",
+                    [self._state, self._params],
+                    [ca.cse(ca.densify(self._metric)), ca.vertcat(*checks) if checks else ca.SX(0, 1)],
+                    ["x", "p"],
+                    ["metric", "validity"],
+                )
+        return self._metric_function
+
+    def metric_values(self, pts: np.ndarray, pmat: np.ndarray) -> np.ndarray:
+        """The metric at checked points, validity enforced.
+
+        Parameters
+        ----------
+        pts : numpy.ndarray, shape (N, n)
+            Checked, finite points.
+        pmat : numpy.ndarray, shape (p, 1) or (p, N)
+            Parameter values.
+
+        Returns
+        -------
+        numpy.ndarray, shape (N, m, m)
+
+        Raises
+        ------
+        ValidityError
+            If a point fails a validity condition or the metric is not finite there.
+        """
+        fn = self.metric_function()
+        m = fn.size1_out(0)
+        npts = pts.shape[0]
+        if npts == 1:
+            calls = getattr(self._single, "calls", None)
+            if calls is None:
+                calls = self._single.calls = {}
+            call = calls.get((METRIC_KEY, False))
+            if call is None:
+                call = calls[(METRIC_KEY, False)] = BufferedCall(fn)
+            values, validity = call(pts[0], pmat[:, 0])
+            values = values.reshape(1, m, m, order="F")
+            validity = validity.reshape(1, -1)
+        else:
+            maps = self._maps
+            mkey = (METRIC_KEY, npts, map_threads(), False)
+            if mkey in maps:
+                maps.move_to_end(mkey)
+            else:
+                maps[mkey] = map_function(fn, npts)
+                if len(maps) > MAP_CACHE_SIZE:
+                    maps.popitem(last=False)
+            values, validity = maps[mkey](pts.T, np.broadcast_to(pmat, (pmat.shape[0], npts)))
+            values = np.asarray(values).reshape(m, m, npts, order="F").transpose(2, 0, 1)
+            validity = np.asarray(validity).T
+        self.raise_if_invalid(pts, validity, values, what="input metric")
+        return values
+
     # ------------------------------------------------------------ evaluation
     def values(self, key: tuple[str, ...], pts: np.ndarray, pmat: np.ndarray, jit: bool = False) -> np.ndarray:
         """Values of canonical words at checked points, validity enforced.
@@ -322,7 +408,9 @@ class Evaluator:
         self.raise_if_invalid(pts, validity, values)
         return values
 
-    def raise_if_invalid(self, pts: np.ndarray, validity: np.ndarray, values: np.ndarray) -> None:
+    def raise_if_invalid(
+        self, pts: np.ndarray, validity: np.ndarray, values: np.ndarray, what: str = "fields"
+    ) -> None:
         """Raise :class:`ValidityError` naming the first point whose validity has an entry ≤ 0 or whose values are not finite.
 
         Parameters
@@ -333,6 +421,8 @@ class Evaluator:
             The smallest entry of each validity condition at each point.
         values : numpy.ndarray, shape (N, ...)
             The values computed there.
+        what : str
+            What the values are, in the message on non-finite values (``"fields"``, ``"input metric"``).
         """
         if validity.size:
             bad = ~(validity > 0)
@@ -348,7 +438,7 @@ class Evaluator:
         if not finite.all():
             i = int(np.argmin(finite))
             raise ValidityError(
-                f"the fields of {self._name!r} are not finite at the state {self.format_point(pts[i])}: "
+                f"the {what} of {self._name!r} {'is' if what.endswith('metric') else 'are'} not finite at the state {self.format_point(pts[i])}: "
                 "the model is singular there (e.g. a singular resistance matrix)"
             )
 
@@ -367,7 +457,9 @@ class Evaluator:
 
     # ------------------------------------------------------------- structure
     def structure(self) -> tuple[str, str]:
-        """The serialised function ``(x, p) -> (fields..., validity expressions...)`` and its SHA-256 digest.
+        """The serialised function ``(x, p) -> (fields..., validity expressions..., [metric])`` and its SHA-256 digest.
+
+        The metric is the last output when the model declares one (the digest then says so).
 
         Computed once and shared by the copies of the system; the digest
         identifies the model (cache keys, executors' worker caches).
@@ -375,9 +467,11 @@ class Evaluator:
         if self._structure is None:
             with SYMBOLIC_LOCK:
                 outs = [self._fields[k] for k in self._fields] + [e for e, _ in self._validity.values()]
+                outs += [] if self._metric is None else [self._metric]
                 fn = ca.Function(f"{casadi_name(self._name)}_structure", [self._state, self._params], outs)
                 text = fn.serialize()
             head = repr((self._state_names, self._param_names, tuple(self._fields), tuple(self._validity)))
+            head += "" if self._metric is None else " metric"
             digest = hashlib.sha256((head + "\n" + text).encode()).hexdigest()
             self._structure = (text, digest)
         return self._structure

@@ -10,6 +10,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from ._definition import check_names, check_symbols, column, finite, metric_matrix, param_defaults_for, symbol_column
 from ._errors import InvalidInputError, ParameterError, SystemDefinitionError
 from ._evaluation import Evaluator
 from ._threads import SYMBOLIC_LOCK
@@ -17,55 +18,11 @@ from ._words import Word, parse_word
 
 __all__ = ["DriftlessSystem", "rebuild_system"]
 
-_PICKLE_VERSION = 1
+_PICKLE_VERSION = 2
+"""Format of the pickle payload: 1 without input metric; 2 adds ``has_metric`` (the metric follows the validity
+expressions among the structure function's outputs). Both are read."""
 
-def _column(value: Any, what: str) -> ca.SX:
-    """Turn ``value`` into an SX column, or raise naming ``what``."""
-    if isinstance(value, ca.SX):
-        expr = value
-    elif isinstance(value, (ca.DM, int, float, np.ndarray)):
-        expr = ca.SX(ca.DM(np.asarray(value, dtype=float)))
-    elif isinstance(value, (list, tuple)):
-        try:
-            expr = ca.vertcat(*[v if isinstance(v, ca.SX) else ca.SX(float(v)) for v in value])
-        except (TypeError, ValueError, NotImplementedError) as exc:
-            raise SystemDefinitionError(f"{what} must be a CasADi SX column or a list of SX scalars ({exc})") from None
-    else:
-        raise SystemDefinitionError(f"{what} must be a CasADi SX expression, got {type(value).__name__}")
-    return expr
-
-
-def _check_names(names: Sequence[str], what: str) -> tuple[str, ...]:
-    names = tuple(names)
-    for nm in names:
-        if not isinstance(nm, str) or not nm.isidentifier():
-            raise SystemDefinitionError(
-                f"{what}: {nm!r} is not a valid name; use identifiers such as 'x', 'theta', 'h_m'"
-            )
-    seen: set[str] = set()
-    dup = sorted({nm for nm in names if nm in seen or seen.add(nm)})
-    if dup:
-        raise SystemDefinitionError(f"{what}: duplicate name(s) {', '.join(dup)}; every name must be unique")
-    return names
-
-
-def _symbol_column(sym: Any, what: str, hint: str) -> ca.SX:
-    if isinstance(sym, (list, tuple)):
-        if not all(isinstance(s, ca.SX) for s in sym):
-            raise SystemDefinitionError(f"`{what}` must be an SX column symbol; {hint}")
-        sym = ca.vertcat(*sym) if sym else ca.SX(0, 1)
-    if not isinstance(sym, ca.SX):
-        raise SystemDefinitionError(f"`{what}` must be a CasADi SX column symbol, got {type(sym).__name__}; {hint}")
-    if sym.numel() > 0 and sym.size2() != 1:
-        raise SystemDefinitionError(f"`{what}` must be a column of shape (n, 1), got shape {sym.shape}; {hint}")
-    if sym.numel() > 0 and not sym.is_valid_input():
-        raise SystemDefinitionError(
-            f"`{what}` must consist of distinct pure symbols (not expressions); {hint}"
-        )
-    hashes = [sym[i].element_hash() for i in range(sym.numel())]
-    if len(set(hashes)) != len(hashes):
-        raise SystemDefinitionError(f"`{what}` contains the same symbol twice; {hint}")
-    return sym
+_READABLE_VERSIONS = (1, 2)
 
 
 class DriftlessSystem:
@@ -106,6 +63,13 @@ class DriftlessSystem:
         physical plane and heading (e.g. ``("x", "y", "theta")``); ``"draw"``,
         a callable ``draw(ax, state, params)`` drawing the body on a
         matplotlib axes; ``"wall"``, the height of a wall ``y = wall``.
+    metric : casadi.SX or array_like, shape (m, m), optional
+        An input metric ``Q(x, p)``: a symmetric positive-definite matrix in
+        the state and parameters, one row and column per field (in the order
+        of ``fields``). It makes the system sub-Riemannian: a control ``u(t)``
+        costs ``∫ uᵀ Q(x) u dt`` (for a swimmer, the power dissipated by the
+        fluid). Symmetry is checked symbolically or to rounding at the default
+        point, positive definiteness numerically there (Cholesky).
 
     Notes
     -----
@@ -127,14 +91,15 @@ class DriftlessSystem:
         validity: Mapping[str, Any] | None = None,
         description: str | None = None,
         metadata: Mapping[str, Any] | None = None,
+        metric: Any = None,
     ) -> None:
         hint = "create it with casadi.SX.sym('x', n)"
-        self._state = _symbol_column(state, "state", hint)
+        self._state = symbol_column(state, "state", hint)
         n = self._state.numel()
         if n == 0:
             raise SystemDefinitionError("`state` is empty; a system needs at least one state variable")
         self._params = (
-            ca.SX(0, 1) if params is None else _symbol_column(params, "params", "create it with casadi.SX.sym('p', k)")
+            ca.SX(0, 1) if params is None else symbol_column(params, "params", "create it with casadi.SX.sym('p', k)")
         )
         self._name = "system" if name is None else str(name)
         self._description = "" if description is None else str(description)
@@ -148,8 +113,8 @@ class DriftlessSystem:
             raise SystemDefinitionError(
                 f"`state_names` must be a sequence of {n} names (one per state variable), got {state_names!r}"
             )
-        self._state_names = _check_names(state_names, "`state_names`")
-        self._param_names = _check_names(
+        self._state_names = check_names(state_names, "`state_names`")
+        self._param_names = check_names(
             [self._params[i].name() for i in range(self._params.numel())], "`params` (symbol names)"
         )
 
@@ -165,37 +130,21 @@ class DriftlessSystem:
             )
         if not items:
             raise SystemDefinitionError("`fields` is empty; a control system needs at least one field")
-        self._field_names = _check_names([k for k, _ in items], "`fields` (names)")
+        self._field_names = check_names([k for k, _ in items], "`fields` (names)")
         allowed = {self._state[i].element_hash() for i in range(n)} | {
             self._params[i].element_hash() for i in range(self._params.numel())
         }
         self._fields: dict[str, ca.SX] = {}
         for key, value in items:
-            expr = _column(value, f"field {key!r}")
+            expr = column(value, f"field {key!r}")
             if expr.shape != (n, 1):
                 raise SystemDefinitionError(
                     f"field {key!r} must have shape ({n}, 1) like the state, got {expr.shape}"
                 )
-            self._check_symbols(expr, allowed, f"field {key!r}")
+            check_symbols(expr, allowed, f"field {key!r}")
             self._fields[key] = expr
 
-        # Parameter defaults.
-        defaults = dict(param_defaults or {})
-        unknown = sorted(set(defaults) - set(self._param_names))
-        if unknown:
-            raise SystemDefinitionError(
-                f"`param_defaults` names unknown parameter(s) {', '.join(unknown)}; "
-                f"the parameters are: {', '.join(self._param_names) or '(none)'}"
-            )
-        missing = [p for p in self._param_names if p not in defaults]
-        if missing:
-            raise SystemDefinitionError(
-                f"`param_defaults` lacks a value for parameter(s) {', '.join(missing)}; give every parameter a default"
-            )
-        try:
-            self._param_defaults = {p: self._finite(defaults[p], f"`param_defaults[{p!r}]`") for p in self._param_names}
-        except ParameterError as exc:
-            raise SystemDefinitionError(str(exc)) from None
+        self._param_defaults = param_defaults_for(self._param_names, param_defaults)
 
         # Default point.
         self._default_point = np.zeros(n)
@@ -222,10 +171,16 @@ class DriftlessSystem:
             text = key
             if isinstance(value, tuple) and len(value) == 2 and isinstance(value[1], str):
                 value, text = value
-            expr = _column(value, f"validity condition {key!r}")
+            expr = column(value, f"validity condition {key!r}")
             expr = ca.vec(expr)
-            self._check_symbols(expr, allowed, f"validity condition {key!r}")
+            check_symbols(expr, allowed, f"validity condition {key!r}")
             self._validity[key] = (expr, text)
+
+        # Input metric.
+        pvals = np.array([self._param_defaults[p] for p in self._param_names], dtype=float)
+        self._metric: ca.SX | None = None if metric is None else metric_matrix(
+            metric, len(self._fields), self._state, self._params, allowed, self._default_point, pvals
+        )
 
         self._evaluator = Evaluator(
             self._name,
@@ -235,27 +190,9 @@ class DriftlessSystem:
             MappingProxyType(self._validity),
             self._state_names,
             self._param_names,
+            self._metric,
         )
         self._default_pmat: tuple[tuple[float, ...], np.ndarray] | None = None
-
-    # ------------------------------------------------------------------ helpers
-    def _check_symbols(self, expr: ca.SX, allowed: set[int], what: str) -> None:
-        extra = [s.name() for s in ca.symvar(expr) if s.element_hash() not in allowed]
-        if extra:
-            raise SystemDefinitionError(
-                f"{what} depends on symbol(s) {', '.join(sorted(set(extra)))} that are neither state nor "
-                f"parameters; add them to `params` (with a default) or substitute a value"
-            )
-
-    @staticmethod
-    def _finite(value: Any, what: str) -> float:
-        try:
-            v = float(value)
-        except (TypeError, ValueError):
-            raise ParameterError(f"{what} must be a real number, got {value!r}") from None
-        if not np.isfinite(v):
-            raise ParameterError(f"{what} must be finite, got {v}")
-        return v
 
     # --------------------------------------------------------------- attributes
     @property
@@ -334,6 +271,14 @@ class DriftlessSystem:
         return MappingProxyType({k: v[0] for k, v in self._validity.items()})
 
     @property
+    def metric(self) -> ca.SX | None:
+        """The input metric ``Q(x, p)``, an SX matrix ``(m, m)`` (rows and columns in the order of the fields), or None.
+
+        The cost of a control ``u(t)`` is ``∫ uᵀ Q(x) u dt``; evaluate it with :meth:`metric_at`.
+        """
+        return self._metric
+
+    @property
     def evaluator(self) -> Evaluator:
         """The compiled evaluation of this model's brackets and its caches (shared by copies of the system).
 
@@ -350,7 +295,7 @@ class DriftlessSystem:
 
     # ------------------------------------------------------------------ pickling
     def __reduce__(self) -> tuple[Any, tuple[dict[str, Any]]]:
-        """Pickle support: the fields and validity conditions travel as a serialised CasADi Function.
+        """Pickle support: the fields, validity conditions and metric travel as a serialised CasADi Function.
 
         Metadata values that cannot be pickled (e.g. the ``draw`` callable)
         are dropped; the rest of the metadata is kept. Compiled functions are
@@ -376,6 +321,7 @@ class DriftlessSystem:
             "param_names": self._param_names,
             "field_names": self._field_names,
             "validity": tuple((k, v[1]) for k, v in self._validity.items()),
+            "has_metric": self._metric is not None,
             "param_defaults": dict(self._param_defaults),
             "default_point": [float(v) for v in self._default_point],
             "metadata": metadata,
@@ -425,7 +371,7 @@ class DriftlessSystem:
         new.__dict__.update(self.__dict__)
         new._param_defaults = dict(self._param_defaults)
         for key, value in values.items():
-            new._param_defaults[key] = self._finite(value, f"parameter {key!r}")
+            new._param_defaults[key] = finite(value, f"parameter {key!r}")
         return new
 
     def point(
@@ -467,7 +413,7 @@ class DriftlessSystem:
                     f"{what} names unknown state variable {key!r}; the state variables are: "
                     f"{', '.join(self._state_names)}"
                 )
-            pt[self._state_names.index(key)] = self._finite(value, f"{what}[{key!r}]")
+            pt[self._state_names.index(key)] = finite(value, f"{what}[{key!r}]")
         return pt
 
     def points(self, at: Any = None, *, what: str = "`at`") -> tuple[np.ndarray, bool]:
@@ -711,12 +657,47 @@ class DriftlessSystem:
         single : bool
             True when one point (and scalar parameters) was given.
         """
+        pts, pmat, single = self._batch(at, params)
+        return self._evaluator.values(key, pts, pmat, jit), single
+
+    def _batch(self, at: Any, params: Mapping[str, Any] | None) -> tuple[np.ndarray, np.ndarray, bool]:
+        """Checked points ``(N, n)``, parameters ``(p, 1 or N)`` and whether one point (and scalars) was given."""
         pts, single = self.points(at)
         pmat, batch = self.param_matrix(params, None if single else pts.shape[0])
         if batch is not None and single:
-            pts = np.repeat(pts, batch, axis=0)
-            single = False
-        return self._evaluator.values(key, pts, pmat, jit), single
+            return np.repeat(pts, batch, axis=0), pmat, False
+        return pts, pmat, single
+
+    def metric_at(self, at: Any = None, params: Mapping[str, Any] | None = None) -> np.ndarray:
+        """The input metric evaluated at one point or a batch of points.
+
+        Parameters
+        ----------
+        at : array_like, shape (n,) or (N, n), or mapping, optional
+            The point(s), as in :meth:`evaluate`; ``None`` is the default point.
+        params : mapping of str to float or array (N,), optional
+            Parameter values, as in :meth:`evaluate`.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``(m, m)`` at one point, ``(N, m, m)`` on a batch.
+
+        Raises
+        ------
+        InvalidInputError
+            If the system declares no metric.
+        ValidityError
+            If a point violates a declared validity condition, or the metric is
+            not finite there.
+        """
+        if self._metric is None:
+            raise InvalidInputError(
+                f"system {self._name!r} declares no input metric; build it with DriftlessSystem(..., metric=Q)"
+            )
+        pts, pmat, single = self._batch(at, params)
+        values = self._evaluator.metric_values(pts, pmat)
+        return values[0] if single else values
 
     def closed_form(self, word: Any, **kwargs: Any) -> Any:
         """The bracket ``word`` at a configuration in exact closed form: :func:`liecontrol.closed_form` for this system.
@@ -755,12 +736,27 @@ class DriftlessSystem:
 
 
 def rebuild_system(payload: Mapping[str, Any]) -> DriftlessSystem:
-    """Rebuild a pickled :class:`DriftlessSystem`: call the deserialised Function on fresh SX symbols."""
+    """Rebuild a pickled :class:`DriftlessSystem`: call the deserialised Function on fresh SX symbols.
+
+    Parameters
+    ----------
+    payload : mapping
+        The payload of :meth:`DriftlessSystem.__reduce__` (formats 1 and 2).
+
+    Returns
+    -------
+    DriftlessSystem
+
+    Raises
+    ------
+    SystemDefinitionError
+        On a payload of an unknown format.
+    """
     version = payload.get("version")
-    if version != _PICKLE_VERSION:
+    if version not in _READABLE_VERSIONS:
         raise SystemDefinitionError(
-            f"cannot unpickle a DriftlessSystem of pickle format {version!r}; this liecontrol reads format "
-            f"{_PICKLE_VERSION}"
+            f"cannot unpickle a DriftlessSystem of pickle format {version!r}; this liecontrol reads formats "
+            f"{', '.join(map(str, _READABLE_VERSIONS))}"
         )
     state_names = tuple(payload["state_names"])
     param_names = tuple(payload["param_names"])
@@ -772,6 +768,7 @@ def rebuild_system(payload: Mapping[str, Any]) -> DriftlessSystem:
         p = ca.vertcat(*[ca.SX.sym(nm) for nm in param_names]) if param_names else None
         outs = fn.call([x, ca.SX(0, 1) if p is None else p])
         m = len(field_names)
+        metric = outs[m + len(validity)] if payload.get("has_metric", False) else None
         system = DriftlessSystem(
             x,
             {nm: outs[i] for i, nm in enumerate(field_names)},
@@ -783,6 +780,7 @@ def rebuild_system(payload: Mapping[str, Any]) -> DriftlessSystem:
             validity={nm: (outs[m + j], text) for j, (nm, text) in enumerate(validity)},
             description=payload["description"],
             metadata=payload["metadata"],
+            metric=metric,
         )
     system.evaluator.set_structure(payload["function"], payload["digest"])
     return system

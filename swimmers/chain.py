@@ -20,6 +20,11 @@ total force and torque are Gauss–Legendre sums over each link. They are
 linear in the velocities: ``[F; T] = M (ẋ, ẏ, θ̇) + G α̇`` with ``M`` the grand
 resistance matrix. Force- and torque-free swimming gives the fields
 ``h_k = [−M⁻¹ G e_k ; e_k]``; the 3×3 solve stays symbolic.
+
+The power dissipated by the fluid, ``P = Σ_links ∫ f·v ds = q̇ᵀ D q̇`` with
+``D = Σ_links ∫ Jᵀ K J ds`` (``v = J q̇``, ``f = K v``; same law, same
+quadrature), is with ``q̇ = H u`` (``H = [−M⁻¹G; I]``) the quadratic form
+``uᵀ Q u``, ``Q = Hᵀ D H``: the system's input metric (cost ``∫ uᵀQu dt``).
 """
 
 from __future__ import annotations
@@ -219,21 +224,19 @@ class LinkChain:
         return ca.vertcat(f, tau)
 
     @cached_property
-    def resistance(self) -> ca.SX:
-        """``R = [M | G]``, shape ``(3, n)``: total force and torque ``= R q̇``.
+    def _link_terms(self) -> list[tuple[ca.SX, ...]]:
+        """Per link: ``r₀, r₁, J₀, J₁, E, I − E`` and the moments ``P_k = ∫ C_perp s^k``, ``Q_k = ∫ C_par s^k``.
 
         Along a straight link the tangent ``e`` is constant and the offset
         ``r(s) = r₀ + s r₁`` and the velocity Jacobian ``J(s) = J₀ + s J₁`` are
-        affine in ``s``, so the integrals of the densities reduce to the
-        moments ``P_k = ∫ C_perp s^k ds`` and ``Q_k = ∫ C_par s^k ds``
+        affine in ``s``, so every integral of the densities (forces, torques,
+        dissipated power) reduces to the moments ``P_k``, ``Q_k``
         (``k = 0, 1, 2``) of the drag coefficients, taken by Gauss–Legendre
-        quadrature; this is the node-by-node quadrature of
-        :meth:`density_matrix` regrouped (equal up to rounding, tested), with
-        a fraction of the operations.
+        quadrature with :attr:`nodes` nodes.
         """
         t, w = np.polynomial.legendre.leggauss(self.nodes)
         q = self.q
-        total = ca.SX.zeros(3, q.numel())
+        out = []
         for k in range(self.n_links):
             Lk = self.length_symbols[k]
             r0 = self.offset(k, 0.0)
@@ -242,7 +245,6 @@ class LinkChain:
             J1 = ca.jacobian(r1, q)
             e = self.tangent(k)
             E = e @ e.T
-            N = ca.SX.eye(2) - E
             P, Q = [0, 0, 0], [0, 0, 0]
             for tj, wj in zip(t, w):
                 sj = Lk * (tj + 1) / 2
@@ -250,6 +252,19 @@ class LinkChain:
                 for m in range(3):
                     P[m] = P[m] + (wj * Lk / 2) * c_perp * sj**m
                     Q[m] = Q[m] + (wj * Lk / 2) * c_par * sj**m
+            out.append((r0, r1, J0, J1, E, ca.SX.eye(2) - E, P, Q))
+        return out
+
+    @cached_property
+    def resistance(self) -> ca.SX:
+        """``R = [M | G]``, shape ``(3, n)``: total force and torque ``= R q̇``.
+
+        Integrals of the densities by the moments of :attr:`_link_terms`: this
+        is the node-by-node quadrature of :meth:`density_matrix` regrouped
+        (equal up to rounding, tested), with a fraction of the operations.
+        """
+        total = ca.SX.zeros(3, self.q.numel())
+        for r0, r1, J0, J1, E, N, P, Q in self._link_terms:
             force = E @ (Q[0] * J0 + Q[1] * J1) + N @ (P[0] * J0 + P[1] * J1)
             R0 = ca.vertcat(-r0[1], r0[0]).T  # torque arm: a × b = (R a)·b, R the rotation by π/2
             R1 = ca.vertcat(-r1[1], r1[0]).T
@@ -258,6 +273,40 @@ class LinkChain:
                 torque = torque + (R0 @ B @ J0) * mom[0] + (R0 @ B @ J1 + R1 @ B @ J0) * mom[1] + (R1 @ B @ J1) * mom[2]
             total += ca.vertcat(force, torque)
         return ca.cse(total)
+
+    @cached_property
+    def dissipation(self) -> ca.SX:
+        """The full resistance ``D``, shape ``(n, n)``: the power dissipated by the fluid is ``q̇ᵀ D q̇``.
+
+        ``P = Σ_links ∫ f·v ds`` with ``v = J(s) q̇`` and ``f = K(s) v``,
+        ``K = C_par E + C_perp (I − E)``, so ``D = Σ_links ∫ Jᵀ K J ds``
+        (symmetric, positive semi-definite), by the moments of the same drag
+        law and quadrature as :attr:`resistance`. Its rows for ``(x, y, θ)``
+        are :attr:`resistance` (generalised forces of the rigid motions).
+        """
+        total = ca.SX.zeros(self.q.numel(), self.q.numel())
+        for _, _, J0, J1, E, N, P, Q in self._link_terms:
+            for B, mom in ((E, Q), (N, P)):
+                cross = J0.T @ B @ J1
+                total += (J0.T @ B @ J0) * mom[0] + (cross + cross.T) * mom[1] + (J1.T @ B @ J1) * mom[2]
+        return ca.cse(total)
+
+    def dissipation_by_nodes(self) -> ca.SX:
+        """``D`` as the plain node-by-node Gauss–Legendre sum of ``Jᵀ K J`` (a reference for tests)."""
+        t, w = np.polynomial.legendre.leggauss(self.nodes)
+        q = self.q
+        total = ca.SX.zeros(q.numel(), q.numel())
+        for k in range(self.n_links):
+            Lk = self.length_symbols[k]
+            e = self.tangent(k)
+            E = e @ e.T
+            for tj, wj in zip(t, w):
+                sj = Lk * (tj + 1) / 2
+                rel = self.offset(k, sj)
+                J = ca.jacobian(q[0:2] + rel, q)
+                c_perp, c_par = self.drag_coefficients(q[1] + rel[1])
+                total += (wj * Lk / 2) * (J.T @ (c_par * E + c_perp * (ca.SX.eye(2) - E)) @ J)
+        return total
 
     def resistance_by_nodes(self) -> ca.SX:
         """``R`` as the plain node-by-node Gauss–Legendre sum of :meth:`density_matrix` (a reference for tests)."""
@@ -280,11 +329,34 @@ class LinkChain:
         return self.resistance[:, 3:]
 
     @cached_property
+    def velocity_matrix(self) -> ca.SX:
+        """``H = [−M⁻¹ G ; I]``, shape ``(n, N − 1)``: the generalised velocity ``q̇ = H u``; its columns are the fields."""
+        rigid = ca.cse(-ca.solve(self.grand_resistance, self.coupling))
+        return ca.vertcat(rigid, ca.SX.eye(self.n_links - 1))
+
+    @cached_property
     def fields(self) -> dict[str, ca.SX]:
         """``h_k = [−M⁻¹ g_k ; e_k]`` by name."""
-        rigid = ca.cse(-ca.solve(self.grand_resistance, self.coupling))
-        eye = ca.SX.eye(self.n_links - 1)
-        return {nm: ca.vertcat(rigid[:, j], eye[:, j]) for j, nm in enumerate(self.field_names)}
+        H = self.velocity_matrix
+        return {nm: H[:, j] for j, nm in enumerate(self.field_names)}
+
+    @cached_property
+    def metric(self) -> ca.SX:
+        """The input metric ``Q = Hᵀ D H``, shape ``(N − 1, N − 1)``: the dissipated power is ``uᵀ Q u``.
+
+        With the body velocities solved from zero net force and torque
+        (:attr:`velocity_matrix`), the power ``q̇ᵀ D q̇`` of :attr:`dissipation`
+        is a quadratic form in the shape velocities. Built exactly symmetric
+        (``Q[j, i]`` is the expression of ``Q[i, j]``).
+        """
+        H = self.velocity_matrix
+        full = ca.cse(H.T @ self.dissipation @ H)
+        m = self.n_links - 1
+        out = ca.SX.zeros(m, m)
+        for i in range(m):
+            for j in range(i, m):
+                out[i, j] = out[j, i] = (full[i, j] + full[j, i]) / 2
+        return out
 
     def validity(self) -> dict[str, tuple[ca.SX, str]]:
         """Validity conditions: positive lengths, the drag law's conditions, a regular resistance matrix."""
@@ -329,7 +401,8 @@ class LinkChain:
     ) -> DriftlessSystem:
         """The driftless system ``q' = Σ_k h_k u_k``.
 
-        Its metadata: ``plane = ("x", "y", "theta")``, ``draw`` (the links),
+        Its input metric is the dissipated power, :attr:`metric`. Its
+        metadata: ``plane = ("x", "y", "theta")``, ``draw`` (the links),
         ``wall = 0.0`` for the wall laws, ``links = N``, and the entries of
         ``metadata``.
         """
@@ -343,6 +416,7 @@ class LinkChain:
             default_point={"y": 2.0} if default_point is None else default_point,
             validity=self.validity(),
             description=description,
+            metric=self.metric,
             metadata={
                 "plane": ("x", "y", "theta"),
                 "draw": self.draw,
