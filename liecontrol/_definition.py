@@ -253,8 +253,8 @@ def metric_matrix(
 
     Parameters
     ----------
-    value : casadi.SX, casadi.DM or array_like, shape (m, m)
-        The metric.
+    value : casadi.SX, casadi.DM, array_like or list of rows, shape (m, m)
+        The metric (rows may hold SX scalars).
     m : int
         The number of fields.
     state, params : casadi.SX, shapes (n, 1) and (p, 1)
@@ -277,13 +277,13 @@ def metric_matrix(
         On a wrong type or shape, foreign symbols, an asymmetric matrix, or a
         matrix that is not finite or not positive definite at the default point.
     """
-    if isinstance(value, (list, tuple)) and not isinstance(value, ca.SX):
+    if isinstance(value, (list, tuple)):  # rows of SX scalars or numbers
         try:
-            value = np.asarray(value, dtype=float)
-        except (TypeError, ValueError):
+            value = ca.blockcat([[v if isinstance(v, ca.SX) else ca.SX(float(v)) for v in row] for row in value])
+        except (TypeError, ValueError, NotImplementedError, RuntimeError):
             raise SystemDefinitionError(
-                "`metric` must be a CasADi SX matrix (m, m) or an array of numbers; for symbolic entries "
-                "build it with casadi (e.g. casadi.blockcat)"
+                "`metric` must be a CasADi SX matrix (m, m), an array of numbers or a list of rows of SX "
+                "scalars or numbers"
             ) from None
     expr = column(value, "`metric`")
     if expr.shape != (m, m):
