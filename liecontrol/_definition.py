@@ -242,14 +242,17 @@ def metric_matrix(
     allowed: set[int],
     point: np.ndarray,
     param_values: np.ndarray,
+    validity: ca.SX | None = None,
 ) -> ca.SX:
     """The checked input metric: a symmetric positive-definite ``(m, m)`` SX matrix in state and parameters.
 
     Symmetry is decided symbolically (``Q[i, j]`` and ``Q[j, i]`` are the same expression)
     or, failing that, numerically at the default point and
     :data:`SYMMETRY_PROBES` points around it (to :data:`METRIC_SYMMETRY_TOL`
-    relative; the matrix is then replaced by ``(Q + Qᵀ)/2``). Positive definiteness is a Cholesky factorisation at the
-    default point.
+    relative; the matrix is then replaced by ``(Q + Qᵀ)/2``). Positive
+    definiteness is a Cholesky factorisation at the default point. A default
+    point outside the model's validity (a singular configuration, say) is no
+    error: the numeric checks at it are skipped.
 
     Parameters
     ----------
@@ -265,6 +268,8 @@ def metric_matrix(
         The default point.
     param_values : numpy.ndarray, shape (p,)
         The parameter defaults.
+    validity : casadi.SX, optional
+        The system's validity conditions stacked in one column (every entry must be > 0).
 
     Returns
     -------
@@ -292,13 +297,15 @@ def metric_matrix(
         )
     expr = ca.densify(expr)
     check_symbols(expr, allowed, "`metric`")
-    fn = ca.Function("metric_check", [state, params], [expr, expr - expr.T])
+    checks = ca.SX(0, 1) if validity is None else validity
+    fn = ca.Function("metric_check", [state, params], [expr, expr - expr.T, checks])
     try:
-        val, diff = (np.asarray(v, dtype=float) for v in fn(point, param_values))
+        val, diff, valid = (np.asarray(v, dtype=float) for v in fn(point, param_values))
     except RuntimeError as exc:
         raise SystemDefinitionError(f"`metric` cannot be evaluated at the default point ({exc})") from None
     where = "at the default point (state and parameter defaults)"
-    if not np.all(np.isfinite(val)):
+    valid_default = bool(np.all(valid > 0))
+    if valid_default and not np.all(np.isfinite(val)):
         raise SystemDefinitionError(f"`metric` is not finite {where}; it must be a finite positive-definite matrix")
     symbolic = all(ca.is_equal(expr[i, j], expr[j, i], 2) for i in range(m) for j in range(i + 1, m))
     if not symbolic:
@@ -307,10 +314,10 @@ def metric_matrix(
         for k in range(SYMMETRY_PROBES + 1):
             x = point if k == 0 else point + 0.1 * rng.standard_normal(point.shape)
             pv = param_values if k == 0 else param_values * (1 + 0.1 * rng.standard_normal(param_values.shape))
-            q, d = (np.asarray(v, dtype=float) for v in fn(x, pv)) if k else (val, diff)
+            q, d = (np.asarray(v, dtype=float) for v in fn(x, pv)[:2]) if k else (val, diff)
             scale = float(np.max(np.abs(q))) or 1.0
             asym = float(np.max(np.abs(d)))
-            if np.isfinite(scale) and asym > METRIC_SYMMETRY_TOL * scale:
+            if np.isfinite(scale) and np.isfinite(asym) and asym > METRIC_SYMMETRY_TOL * scale:
                 at = where if k == 0 else f"at the state {np.array2string(x, precision=4)} near the default point"
                 raise SystemDefinitionError(
                     f"`metric` must be symmetric: max |Q − Qᵀ| = {asym:.3g} {at} (max |Q| = {scale:.3g}); "
@@ -322,6 +329,8 @@ def metric_matrix(
             for j in range(i, m):
                 expr[i, j] = expr[j, i] = half[i, j]  # the same node on both sides: symmetric symbolically
         val = (val + val.T) / 2
+    if not valid_default:
+        return expr
     try:
         np.linalg.cholesky(val)
     except np.linalg.LinAlgError:

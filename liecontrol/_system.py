@@ -179,7 +179,8 @@ class DriftlessSystem:
         # Input metric.
         pvals = np.array([self._param_defaults[p] for p in self._param_names], dtype=float)
         self._metric: ca.SX | None = None if metric is None else metric_matrix(
-            metric, len(self._fields), self._state, self._params, allowed, self._default_point, pvals
+            metric, len(self._fields), self._state, self._params, allowed, self._default_point, pvals,
+            ca.vertcat(ca.SX(0, 1), *[e for e, _ in self._validity.values()]),
         )
 
         self._evaluator = Evaluator(

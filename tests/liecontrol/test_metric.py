@@ -105,6 +105,16 @@ def test_construction_errors(metric, match):
         _unicycle(metric)
 
 
+def test_default_point_outside_validity_skips_the_numeric_checks():
+    # a model singular at its default point (e.g. a singular resistance matrix) can still be built
+    sys_ = _unicycle(lambda x, k: ca.diag(ca.vertcat(1, 1 / (x[0] - 6))), default_point=[6.0, 0.0, 0.0])
+    with pytest.raises(ValidityError):
+        sys_.metric_at()
+    np.testing.assert_allclose(sys_.metric_at([4.0, 0.0, 0.0]), np.diag([1.0, -0.5]))  # checked at the default only
+    with pytest.raises(SystemDefinitionError, match="must be symmetric.*near the default point"):
+        _unicycle(lambda x, k: ca.blockcat([[1, x[0] - 6], [0, 1]]), default_point=[6.0, 0.0, 0.0])
+
+
 def test_rounding_asymmetry_is_accepted_and_symmetrised():
     sys_ = _unicycle(lambda x, k: ca.blockcat([[2, x[0] + 1e-15], [x[0], 1]]))
     Q = sys_.metric_at([0.3, 0.0, 0.0])
