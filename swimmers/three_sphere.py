@@ -30,6 +30,10 @@ The viscosity cancels from the kinematics (the fields depend on ``a``,
 ``L1``, ``L2`` only); it is kept as a parameter because the model is written
 in terms of forces.
 
+The power dissipated, ``P = Σ F_i v_i``, is with the forces and velocities
+of a control ``u`` the quadratic form ``uᵀ Q u``, ``Q_kl = 6πμa Ftᵏ·(mob Ftˡ)``
+(``Ftᵏ`` the scaled forces for ``u = e_k``): the system's input metric.
+
 Leading order in a/L (derived by hand, used as a reference by the tests)
 ------------------------------------------------------------------------
 Write the mobility as ``M = (I + (3a/2) G)/(6πμa)`` with ``G_ij = 1/r_ij``
@@ -115,7 +119,10 @@ def three_sphere(
         (``a > 0``), ``viscosity_positive`` (``mu > 0``) and
         ``mobility_nonsingular`` (the determinant of the force-free mobility
         system, made dimensionless by ``(6πμa)²``, is ``> 0``; it is 3 with
-        no interaction).
+        no interaction). Input metric: the power dissipated by the spheres'
+        Stokes drags with the Oseen interactions, ``P = Σ F_i v_i = uᵀ Q u``
+        (positive definite wherever the spheres do not overlap: the Oseen
+        mobility on the line is then positive definite).
 
     Raises
     ------
@@ -168,6 +175,13 @@ def three_sphere(
 
     h1 = ca.vertcat(v1, 1, 0)
     h2 = ca.vertcat(v2, 0, 1)
+
+    # Dissipated power P = sum_i F_i v_i, F = 6 pi mu a Ft; for u = e_k the forces are sol[:3, k] and the
+    # sphere velocities v = mob Ft, so Q_kl = 6 pi mu a Ft^(k)T mob Ft^(l) (symmetric: mob is).
+    forces = sol[:3, :]
+    gram = self_drag * (forces.T @ mob @ forces)
+    off = (gram[0, 1] + gram[1, 0]) / 2
+    metric = ca.blockcat([[gram[0, 0], off], [off, gram[1, 1]]])
     det_scaled = ca.det(system)  # = det of the unscaled system times (6 pi mu a)^2
 
     return DriftlessSystem(
@@ -189,6 +203,7 @@ def three_sphere(
             ),
         },
         description="Najafi-Golestanian three-sphere swimmer (x, L1, L2), Stokes drag + Oseen interaction",
+        metric=metric,
     )
 
 

@@ -23,7 +23,9 @@ of ``Q``:
   (Squire & Trapp, SIAM Rev. 40, 1998);
 - the body velocities from the fields of the system (or, for the energy of a
   stroke, from the reference fields of ``swimmers/paper/reference.py``), the
-  energy ``∫ P dt`` by SciPy's DOP853 on the reference model.
+  energy ``∫ P dt`` by SciPy's DOP853 on the reference model;
+- for the three-sphere swimmer, ``Σ F_i v_i`` from a NumPy solve of the
+  Stokes–Oseen mobility problem in physical units.
 """
 
 from __future__ import annotations
@@ -314,3 +316,49 @@ def test_pickle_and_copies_keep_the_metric(name):
     batch = system.metric_at(pts)
     for pt, Q in zip(pts, batch):
         np.testing.assert_allclose(system.metric_at(pt), Q, rtol=1e-15, atol=0)
+
+
+# ------------------------------------------------------------- three spheres
+
+
+def _three_sphere_power(L1, L2, u, a, mu=1.0):
+    """``Σ F_i v_i`` of the Najafi–Golestanian swimmer: Stokes drags plus Oseen interactions on the line, solved
+    in NumPy in physical units for the forces and the swimming speed (zero net force)."""
+    pos = np.array([-L1, 0.0, L2])
+    mob = np.eye(3) / (6 * np.pi * mu * a)
+    for i in range(3):
+        for j in range(3):
+            if i != j:
+                mob[i, j] = 1 / (4 * np.pi * mu * abs(pos[i] - pos[j]))
+    A = np.zeros((4, 4))
+    A[:3, :3], A[:3, 3], A[3, :3] = mob, -1.0, 1.0
+    F1, F2, F3, xdot = np.linalg.solve(A, [-u[0], 0.0, u[1], 0.0])
+    return np.array([F1, F2, F3]) @ np.array([xdot - u[0], xdot, xdot + u[1]])
+
+
+def test_three_sphere_power_equals_the_direct_solve():
+    """The three-sphere metric is the power of the Stokes drags with Oseen interactions (Najafi & Golestanian,
+    PRE 69, 2004; Golestanian & Ajdari, PRE 77, 2008), against an independent NumPy solve in physical units."""
+    system = lc.load_system("three-sphere")
+    rng = np.random.default_rng(10)
+    for a in (0.1, 0.3):
+        for _ in range(5):
+            L1, L2 = rng.uniform(2 * a + 0.05, 3.0, 2)
+            u = rng.standard_normal(2)
+            power = u @ system.metric_at([0.3, L1, L2], {"a": a, "mu": 2.0}) @ u
+            expected = _three_sphere_power(L1, L2, u, a, mu=2.0)
+            assert expected > 0
+            assert abs(power - expected) <= 1e-12 * expected
+
+
+def test_three_sphere_metric_without_interactions_and_positive():
+    """Without interaction (``a/L → 0``) the forces for ``u = e₁`` are ``6πμa (−2/3, 1/3, 1/3)``, so
+    ``Q → 6πμa [[2/3, 1/3], [1/3, 2/3]]``; with them ``Q`` stays positive definite down to touching spheres."""
+    system = lc.load_system("three-sphere")
+    a = 1e-7
+    Q = system.metric_at([0.0, 1.0, 1.0], {"a": a}) / (6 * np.pi * a)
+    np.testing.assert_allclose(Q, [[2 / 3, 1 / 3], [1 / 3, 2 / 3]], rtol=1e-5)
+    grid = np.array([[0.0, L1, L2] for L1 in np.linspace(0.2001, 4, 12) for L2 in np.linspace(0.2001, 4, 12)])
+    assert np.all(np.linalg.eigvalsh(system.metric_at(grid))[:, 0] > 0)
+    back = pickle.loads(pickle.dumps(system))
+    np.testing.assert_allclose(back.metric_at(grid), system.metric_at(grid), rtol=1e-14)
