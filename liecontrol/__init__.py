@@ -25,6 +25,10 @@ from ._errors import UnsupportedOperationError as UnsupportedOperationError
 from ._errors import ValidityError as ValidityError
 from ._errors import WordError as WordError
 from ._evaluation import Evaluator as Evaluator
+from ._optimal import optimal_gait as optimal_gait
+from ._optimal import optimal_stroke as optimal_stroke
+from ._optimal_result import OptimalGaitResult as OptimalGaitResult
+from ._optimal_result import OptimalStrokeResult as OptimalStrokeResult
 from ._papers import Claim as Claim
 from ._papers import PaperPlugin as PaperPlugin
 from ._papers import PaperResult as PaperResult
@@ -88,6 +92,8 @@ __all__ = [
     "Evaluator",
     "RankReport",
     "LocusPoint",
+    "OptimalGaitResult",
+    "OptimalStrokeResult",
     "LocusResult",
     "SimulationResult",
     "SteerResult",
@@ -105,6 +111,8 @@ __all__ = [
     "hall_basis",
     "load_system",
     "lyndon_basis",
+    "optimal_gait",
+    "optimal_stroke",
     "parse_word",
     "predict",
     "rank_report",

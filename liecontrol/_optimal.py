@@ -1,0 +1,717 @@
+"""Optimal strokes and gaits: the shortest, cheapest or fastest piecewise-constant stroke to a target.
+
+:func:`optimal_stroke` solves, for any :class:`~liecontrol.DriftlessSystem`,
+
+    minimise  cost(stroke)   over strokes of K segments
+    such that the stroke moves x0 to the target (the coordinates it fixes),
+              state bounds and validity margins hold along the whole path,
+              |u_i| ≤ b_i (input bounds), and the net input vanishes (closed=True),
+
+as a nonlinear program (:mod:`liecontrol._optimal_problem`: direct multiple
+shooting, RK4 inside the segments, IPOPT with exact derivatives). The
+solution is then re-simulated by :func:`liecontrol.simulate` and polished by
+Newton steps on the re-simulated end state until it reaches the target to
+``tol`` (relative); bounds and margins are checked on the dense re-simulated
+path. Whatever misses — IPOPT's own status, the target after polishing, a
+bound or margin violated after re-simulation — makes ``converged`` False and
+is named in ``message``, and a :class:`UserWarning` is issued.
+
+:func:`optimal_gait` finds the closed stroke that moves farthest along a
+direction for a given cost budget (the efficiency of gait optimisers:
+displacement per unit of cost).
+
+Costs (``τ_k`` the durations, ``u_k`` the controls, ``w_k = τ_k u_k``):
+
+- ``"length"``: ``∫|u| dt = Σ |w_k|``, independent of the durations (free
+  durations give constant speed);
+- ``"effort"``: ``∫|u|² dt = Σ |w_k|²/τ_k`` at fixed total time;
+- ``"time"``: the total time, with ``input_bounds`` (bang-bang strokes);
+- ``"metric"``: ``∫ uᵀQ(x)u dt`` with the metric the system declares
+  (for swimmers the power dissipated in the fluid);
+- a callable ``cost(x, u) -> casadi.SX``: ``∫ cost(x(t), u(t)) dt``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import warnings
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ._checks import check_int, check_positive, check_system
+from ._errors import InvalidInputError, SimulationError, ValidityError
+from ._optimal_problem import COSTS, ProblemShape, Transcription, transcription
+from ._simulate import simulate
+from ._stroke import Stroke
+from ._optimal_result import OptimalGaitResult, OptimalStrokeResult
+from ._system import DriftlessSystem
+
+__all__ = ["optimal_stroke", "optimal_gait", "DEFAULT_SUBSTEPS"]
+
+DEFAULT_SUBSTEPS = 4
+"""Runge–Kutta steps per segment inside the program (the result is re-simulated and polished regardless)."""
+
+_RESIM_RTOL, _RESIM_ATOL = 1e-12, 1e-14
+_POLISH_ITER = 8
+
+
+# ====================================================================== checks
+def _check_cost(system: DriftlessSystem, cost: Any) -> Any:
+    if callable(cost):
+        return cost
+    if cost not in COSTS:
+        raise InvalidInputError(
+            f"`cost` must be one of {', '.join(map(repr, COSTS))} or a callable cost(x, u) -> casadi.SX, got {cost!r}"
+        )
+    if cost == "metric" and getattr(system, "metric", None) is None:
+        raise InvalidInputError(
+            f"cost='metric' needs a metric of the inputs, and {system.name!r} declares none; give "
+            "DriftlessSystem(..., metric=Q) or choose cost='length', 'effort' or 'time'"
+        )
+    return cost
+
+
+def _target(
+    system: DriftlessSystem, x0: np.ndarray, target: Any, direction: Any, size: Any
+) -> tuple[np.ndarray, tuple[bool, ...]]:
+    """The target (NaN where free) and which coordinates it fixes."""
+    n = system.dimension
+    if target is not None and (direction is not None or size is not None):
+        raise InvalidInputError("give either `target` or `direction` and `size`, not both")
+    if target is None:
+        if direction is None or size is None:
+            raise InvalidInputError("give a `target` (end state or mapping of coordinates) or `direction` and `size`")
+        d = np.asarray(direction, dtype=float).reshape(-1)
+        if d.shape != (n,) or not np.all(np.isfinite(d)) or not np.any(d):
+            raise InvalidInputError(f"`direction` must be {n} finite numbers, not all zero, got {direction!r}")
+        s = float(size)
+        if not np.isfinite(s) or s == 0:
+            raise InvalidInputError(f"`size` must be a finite non-zero number, got {size!r}")
+        return x0 + s * d, (True,) * n
+    if isinstance(target, Mapping):
+        out = np.full(n, np.nan)
+        point = system.point(target, what="`target`", base=x0)
+        fixed = tuple(nm in target for nm in system.state_names)
+        out[list(np.flatnonzero(fixed))] = point[list(np.flatnonzero(fixed))]
+        if not any(fixed):
+            raise InvalidInputError("`target` fixes no coordinate; name at least one")
+        return out, fixed
+    pts, single = system.points(target, what="`target`")
+    if not single:
+        raise InvalidInputError(f"`target` must be one state of shape ({n},) or a mapping, got shape {pts.shape}")
+    return pts[0].copy(), (True,) * n
+
+
+def _bounds(system: DriftlessSystem, bounds: Any) -> tuple[tuple[int, ...], np.ndarray, np.ndarray]:
+    if bounds is None:
+        return (), np.zeros(0), np.zeros(0)
+    if not isinstance(bounds, Mapping):
+        raise InvalidInputError("`bounds` must be a mapping state name -> (lower, upper), e.g. {'alpha_m': (-0.3, 0.3)}")
+    idx, lo, hi = [], [], []
+    for name, pair in bounds.items():
+        if name not in system.state_names:
+            raise InvalidInputError(
+                f"`bounds` names unknown state variable {name!r}; the state variables are: {', '.join(system.state_names)}"
+            )
+        try:
+            a, b = (float(v) for v in pair)
+        except (TypeError, ValueError):
+            raise InvalidInputError(f"`bounds[{name!r}]` must be a pair (lower, upper) of numbers, got {pair!r}") from None
+        if not (a < b) or math.isnan(a) or math.isnan(b):
+            raise InvalidInputError(f"`bounds[{name!r}]` must have lower < upper, got {pair!r}")
+        idx.append(system.state_names.index(name))
+        lo.append(a)
+        hi.append(b)
+    return tuple(idx), np.array(lo), np.array(hi)
+
+
+def _input_bounds(system: DriftlessSystem, input_bounds: Any) -> np.ndarray | None:
+    if input_bounds is None:
+        return None
+    m = system.n_inputs
+    if isinstance(input_bounds, Mapping):
+        unknown = sorted(set(input_bounds) - set(system.field_names))
+        if unknown:
+            raise InvalidInputError(f"`input_bounds` names unknown input(s) {', '.join(unknown)}; the inputs are "
+                                    f"{', '.join(system.field_names)}")
+        missing = [f for f in system.field_names if f not in input_bounds]
+        if missing:
+            raise InvalidInputError(f"`input_bounds` must bound every input; missing {', '.join(missing)}")
+        values = [input_bounds[f] for f in system.field_names]
+    else:
+        values = list(np.broadcast_to(np.asarray(input_bounds, dtype=float), (m,)))
+    return np.array([check_positive(v, "input_bounds") for v in values])
+
+
+# ====================================================================== starts
+def _resample(stroke: Stroke, K: int) -> np.ndarray:
+    """Segment displacements ``(m, K)`` of the input path of ``stroke`` cut into ``K`` pieces of equal length.
+
+    The input path ``t ↦ ∫₀ᵗ u`` is a polyline; its vertices at equal arc length keep its shape (a loop stays a
+    loop), so the resampled stroke moves the system about as the original does.
+    """
+    w = stroke.controls * stroke.durations[:, None]  # (k, m)
+    vertices = np.vstack([np.zeros(w.shape[1]), np.cumsum(w, axis=0)])
+    seg = np.linalg.norm(w, axis=1)
+    arc = np.concatenate([[0.0], np.cumsum(seg)])
+    if arc[-1] <= 0:
+        return np.zeros((w.shape[1], K))
+    s = np.linspace(0.0, arc[-1], K + 1)
+    pts = np.stack([np.interp(s, arc, vertices[:, i]) for i in range(w.shape[1])], axis=1)
+    return np.diff(pts, axis=0).T
+
+
+def _loop(m: int, K: int, radius: float, rng: np.random.Generator, closed: bool, drift: np.ndarray) -> np.ndarray:
+    """A random smooth loop in the input space (two random orthonormal directions, random phase and ellipse)."""
+    basis = np.linalg.qr(rng.normal(size=(m, max(2, min(m, 2)))))[0][:, :2] if m > 1 else np.ones((1, 2))
+    t = np.linspace(0.0, 2.0 * np.pi, K + 1) + rng.uniform(0, 2 * np.pi)
+    a, b = radius * rng.uniform(0.5, 1.5, size=2)
+    path = np.outer(basis[:, 0], a * (np.cos(t) - np.cos(t[0]))) + np.outer(basis[:, 1], b * (np.sin(t) - np.sin(t[0])))
+    W = np.diff(path, axis=1)
+    if not closed:
+        W = W + drift[:, None] / K
+    return W
+
+
+# ====================================================================== the optimiser
+def optimal_stroke(
+    system: DriftlessSystem,
+    x0: Any = None,
+    target: Any = None,
+    *,
+    direction: Any = None,
+    size: float | None = None,
+    segments: int = 12,
+    cost: str | Callable[..., Any] = "length",
+    closed: bool | None = None,
+    bounds: Mapping[str, tuple[float, float]] | None = None,
+    input_bounds: Any = None,
+    margin: float | None = None,
+    durations: str = "equal",
+    total_time: float | None = None,
+    start: Stroke | None = None,
+    starts: int = 1,
+    params: Mapping[str, float] | None = None,
+    substeps: int = DEFAULT_SUBSTEPS,
+    tol: float = 1e-9,
+    seed: int = 0,
+    jit: bool = False,
+) -> OptimalStrokeResult:
+    """The optimal piecewise-constant stroke of ``segments`` segments from ``x0`` to a target.
+
+    Parameters
+    ----------
+    system : DriftlessSystem
+        The system.
+    x0 : array_like (n,) or mapping, optional
+        Start state (default: the system's default point).
+    target : array_like (n,) or mapping, optional
+        End state. An array fixes every coordinate; a mapping fixes the coordinates it names and leaves the
+        others free (e.g. ``{"y": 2.5, "theta": 0}`` with the position along the wall and the shape free).
+    direction, size : optional
+        Instead of ``target``: the end state ``x0 + size·direction`` (every coordinate fixed), as for
+        :func:`liecontrol.synthesize`.
+    segments : int, default 12
+        Number ``K`` of segments of constant control.
+    cost : {"length", "effort", "time", "metric"} or callable, default "length"
+        What is minimised (see the module notes); a callable ``cost(x, u) -> casadi.SX`` is a running cost density
+        in the state ``x`` (SX ``(n, 1)``) and control ``u`` (SX ``(m, 1)``), integrated over the stroke.
+    closed : bool, optional
+        ``True``: the net input vanishes (``∫u dt = 0``; for swimmers the shape returns to its start). ``None`` or
+        ``False``: not imposed beyond what the target fixes.
+    bounds : mapping of str to (float, float), optional
+        State bounds, e.g. ``{"alpha_m": (-0.3, 0.3)}``, imposed at every integration node of the program and
+        checked on the dense re-simulated path.
+    input_bounds : float, array (m,) or mapping of input name to float, optional
+        ``|u_i| ≤ b_i``; needed by ``cost="time"``.
+    margin : float, optional
+        Every validity condition of the system must stay ≥ ``margin`` along the path (for swimmers: the clearance
+        condition of the wall). Default 0 when the system declares validity conditions.
+    durations : {"equal", "free"}, default "equal"
+        Equal segments of total time ``total_time``, or one free duration per segment (their sum is
+        ``total_time`` except for ``cost="time"``). For ``"length"`` free durations give constant speed.
+    total_time : float, optional
+        Total time of the stroke (default: ``segments``, one unit per segment). Ignored for ``cost="time"``.
+    start : Stroke, optional
+        Initial stroke (resampled to ``segments`` segments). Default: :func:`liecontrol.synthesize`'s stroke for
+        the target when it can be made, else a random loop.
+    starts : int, default 1
+        Number of starts; the first is ``start`` (or the synthesized one), the others random loops of the same
+        size. The best converged one is kept; ``start_costs`` reports them all.
+    params : mapping, optional
+        Model parameters.
+    substeps : int, default 4
+        Runge–Kutta steps per segment inside the program.
+    tol : float, default 1e-9
+        Relative accuracy of the end state after re-simulation (Newton polish).
+    seed : int, default 0
+        Seed of the random starts.
+    jit : bool, default False
+        Compile the program's functions to native code (C compiler; slower to build, faster to solve).
+
+    Returns
+    -------
+    OptimalStrokeResult
+
+    Raises
+    ------
+    InvalidInputError
+        On bad arguments (the message names the argument).
+    ValidityError
+        If ``x0`` or the target lies outside the model's validity.
+
+    Warns
+    -----
+    UserWarning
+        When the result is not converged (``result.message`` says why).
+    """
+    t_start = time.perf_counter()
+    check_system(system)
+    spec = _Spec.make(system, x0, target, direction, size, segments, cost, closed, bounds, input_bounds, margin,
+                      durations, total_time, params, substeps, tol, starts, seed, objective="stroke")
+    prob = transcription(system, spec.shape)
+    P = prob.parameters(spec.x0, np.nan_to_num(spec.target), spec.pvec, spec.total_time, spec.margin, spec.lower,
+                        spec.upper, spec.ubounds if spec.ubounds is not None else np.zeros(system.n_inputs), 0.0,
+                        np.zeros(system.dimension))
+    initial = _initial_strokes(system, spec, start)
+    outcomes = [_solve_from(prob, spec, W0, P) for W0 in initial]
+    costs = tuple(o[2] for o in outcomes)
+    ok = [i for i, o in enumerate(outcomes) if o[3]["success"] and np.isfinite(o[2])]
+    best = min(ok, key=lambda i: costs[i]) if ok else int(np.nanargmin(np.where(np.isfinite(costs), costs, np.inf)))
+    z, start_cost, _, stats = outcomes[best]
+    W, _, tv = prob.split(z)
+    W, polish, final, error, polish_msg = _polish(system, prob, spec, W, P)
+    stroke = _stroke(system, spec, prob, W, tv, P)
+    margins, margin_msg = _path_margins(system, spec, stroke)
+    cost_value = _cost_of(prob, spec, stroke, W, tv, P)
+    problems = []
+    if not stats["success"]:
+        problems.append(f"IPOPT ended with {stats['return_status']}")
+    if polish_msg:
+        problems.append(polish_msg)
+    if margin_msg:
+        problems.append(margin_msg)
+    result = OptimalStrokeResult(
+        stroke=stroke,
+        cost=cost_value,
+        cost_name=spec.cost_name,
+        x0=spec.x0,
+        target=spec.target,
+        final=final,
+        error=error,
+        converged=not problems,
+        message="; ".join(problems) or "converged",
+        status=str(stats["return_status"]),
+        iterations=int(stats["iter_count"]),
+        polish_iterations=polish,
+        solve_time=time.perf_counter() - t_start,
+        margins=margins,
+        start_cost=start_cost,
+        start_costs=costs,
+        length=float(stroke.durations @ np.linalg.norm(stroke.controls, axis=1)),
+        effort=stroke.effort,
+        history=_history(stats),
+    )
+    if not result.converged:
+        warnings.warn(f"optimal_stroke did not converge: {result.message}", UserWarning, stacklevel=2)
+    return result
+
+
+def optimal_gait(
+    system: DriftlessSystem,
+    x0: Any = None,
+    direction: Any = None,
+    *,
+    segments: int = 12,
+    cost: str | Callable[..., Any] = "length",
+    budget: float = 1.0,
+    bounds: Mapping[str, tuple[float, float]] | None = None,
+    input_bounds: Any = None,
+    margin: float | None = None,
+    durations: str = "equal",
+    total_time: float | None = None,
+    start: Stroke | None = None,
+    starts: int = 1,
+    params: Mapping[str, float] | None = None,
+    substeps: int = DEFAULT_SUBSTEPS,
+    seed: int = 0,
+    jit: bool = False,
+) -> OptimalGaitResult:
+    """The closed stroke that moves farthest along ``direction`` for a cost of at most ``budget``.
+
+    Parameters
+    ----------
+    system : DriftlessSystem
+        The system.
+    x0 : array_like (n,) or mapping, optional
+        Start state (default: the default point).
+    direction : array_like, shape (n,)
+        The direction of the displacement (normalised here).
+    segments : int, default 12
+        Number of segments.
+    cost : str or callable, default "length"
+        As in :func:`optimal_stroke` (``"time"`` needs ``input_bounds``).
+    budget : float, default 1.0
+        Largest cost.
+    bounds, input_bounds, margin, durations, total_time, params, substeps, seed, jit
+        As in :func:`optimal_stroke`.
+    start : Stroke, optional
+        Initial closed stroke (default: random loops of a size that fits the budget).
+    starts : int, default 1
+        Number of starts (the best converged one is kept).
+
+    Returns
+    -------
+    OptimalGaitResult
+
+    Warns
+    -----
+    UserWarning
+        When the result is not converged.
+    """
+    t_start = time.perf_counter()
+    check_system(system)
+    if direction is None:
+        raise InvalidInputError("`direction` is required: the direction in which the gait should move the system")
+    b = check_positive(budget, "budget")
+    spec = _Spec.make(system, x0, None, direction, 1.0, segments, cost, True, bounds, input_bounds, margin, durations,
+                      total_time, params, substeps, 1e-9, starts, seed, objective="gait")
+    d = spec.target - spec.x0
+    d = d / np.linalg.norm(d)
+    prob = transcription(system, spec.shape)
+    P = prob.parameters(spec.x0, spec.x0, spec.pvec, spec.total_time, spec.margin, spec.lower, spec.upper,
+                        spec.ubounds if spec.ubounds is not None else np.zeros(system.n_inputs), b, d)
+    rng = np.random.default_rng(seed)
+    radius = _budget_radius(spec, b)
+    initial = ([_resample(start, spec.shape.segments)] if start is not None else []) + [
+        _loop(system.n_inputs, spec.shape.segments, radius, rng, True, np.zeros(system.n_inputs))
+        for _ in range(max(spec.starts - (start is not None), 0))
+    ]
+    outcomes = [_solve_from(prob, spec, W0, P) for W0 in initial]
+    ok = [i for i, o in enumerate(outcomes) if o[3]["success"]]
+    moved = []
+    for z, _, _, _ in outcomes:
+        W, X, _ = prob.split(z)
+        moved.append(float(d @ (X[:, -1] - spec.x0)))
+    best = max(ok or range(len(outcomes)), key=lambda i: moved[i])
+    z, _, _, stats = outcomes[best]
+    W, _, tv = prob.split(z)
+    stroke = _stroke(system, spec, prob, W, tv, P)
+    sim = _resimulate(system, spec, stroke)
+    final = sim.final
+    margins, margin_msg = _path_margins(system, spec, stroke)
+    cost_value = _cost_of(prob, spec, stroke, W, tv, P)
+    disp = float(d @ (final - spec.x0))
+    problems = []
+    if not stats["success"]:
+        problems.append(f"IPOPT ended with {stats['return_status']}")
+    if margin_msg:
+        problems.append(margin_msg)
+    if cost_value > b * (1 + 1e-6):
+        problems.append(f"the cost {cost_value:.6g} exceeds the budget {b:.6g}")
+    result = OptimalGaitResult(
+        stroke=stroke,
+        direction=d,
+        displacement=disp,
+        cost=cost_value,
+        cost_name=spec.cost_name,
+        efficiency=disp / cost_value if cost_value > 0 else math.nan,
+        budget=b,
+        final=final,
+        converged=not problems,
+        message="; ".join(problems) or "converged",
+        status=str(stats["return_status"]),
+        iterations=int(stats["iter_count"]),
+        margins=margins,
+        solve_time=time.perf_counter() - t_start,
+        history=_history(stats),
+    )
+    if not result.converged:
+        warnings.warn(f"optimal_gait did not converge: {result.message}", UserWarning, stacklevel=2)
+    return result
+
+
+# ====================================================================== internals
+@dataclass(frozen=True)
+class _Spec:
+    shape: ProblemShape
+    cost_name: str
+    x0: np.ndarray
+    target: np.ndarray
+    pvec: np.ndarray
+    params: Mapping[str, float] | None
+    total_time: float
+    margin: float
+    lower: np.ndarray
+    upper: np.ndarray
+    ubounds: np.ndarray | None
+    tol: float
+    starts: int
+    seed: int
+
+    @staticmethod
+    def make(system: DriftlessSystem, x0: Any, target: Any, direction: Any, size: Any, segments: Any, cost: Any,
+             closed: Any, bounds: Any, input_bounds: Any, margin: Any, durations: Any, total_time: Any, params: Any,
+             substeps: Any, tol: Any, starts: Any, seed: Any, objective: str) -> "_Spec":
+        K = check_int(segments, "segments", 1, 1000)
+        S = check_int(substeps, "substeps", 1, 100)
+        nstarts = check_int(starts, "starts", 1, 1000)
+        check_int(seed, "seed", 0)
+        cost = _check_cost(system, cost)
+        if durations not in ("equal", "free"):
+            raise InvalidInputError(f"`durations` must be 'equal' or 'free', got {durations!r}")
+        if closed not in (None, True, False):
+            raise InvalidInputError(f"`closed` must be True, False or None, got {closed!r}")
+        T = float(K) if total_time is None else check_positive(total_time, "total_time")
+        ub = _input_bounds(system, input_bounds)
+        if cost == "time" and ub is None:
+            raise InvalidInputError("cost='time' needs `input_bounds` (|u_i| <= b_i): without them no time is minimal")
+        tol = check_positive(tol, "tol")
+        start, = system.points(x0, what="`x0`")[0][:1]
+        pmat, batch = system.param_matrix(params)
+        if batch is not None:
+            raise InvalidInputError("`params` must be scalars here (one stroke), not arrays")
+        system.check_validity(start, params)
+        tgt, fixed = _target(system, start, target, direction, size)
+        if all(fixed):
+            try:
+                system.check_validity(tgt, params)
+            except ValidityError as exc:
+                raise ValidityError(f"the target cannot be reached: {exc}") from None
+        idx, lo, hi = _bounds(system, bounds)
+        for j, i in enumerate(idx):
+            if not lo[j] <= start[i] <= hi[j]:
+                raise InvalidInputError(
+                    f"`x0` violates `bounds[{system.state_names[i]!r}]`: {start[i]:.6g} is not in [{lo[j]:.6g}, {hi[j]:.6g}]"
+                )
+        has_validity = bool(system.validity_conditions)
+        if margin is None:
+            mg = 0.0
+        else:
+            mg = check_positive(margin, "margin", allow_zero=True)
+            if not has_validity:
+                raise InvalidInputError(f"`margin` needs validity conditions, and {system.name!r} declares none")
+        shape = ProblemShape(
+            segments=K, substeps=S, cost=cost, durations=durations, fixed=tuple(fixed), closed=bool(closed),
+            bounded=idx, validity=has_validity, input_bounded=ub is not None, objective=objective,
+        )
+        return _Spec(shape, cost if isinstance(cost, str) else "custom", start, tgt, pmat[:, 0], params, T, mg,
+                     lo, hi, ub, tol, nstarts, int(seed))
+
+
+def _initial_strokes(system: DriftlessSystem, spec: _Spec, start: Stroke | None) -> list[np.ndarray]:
+    """Initial segment displacements, one per start: ``start``, else synthesize's stroke, then random loops."""
+    K, m = spec.shape.segments, system.n_inputs
+    first: np.ndarray | None = None
+    if start is not None:
+        if not isinstance(start, Stroke):
+            raise InvalidInputError(f"`start` must be a Stroke, got {type(start).__name__}")
+        start.for_system(system)
+        first = _resample(start, K)
+    elif all(spec.shape.fixed):
+        first = _synthesized(system, spec)
+    rng = np.random.default_rng(spec.seed)
+    radius = float(np.linalg.norm(first, axis=0).sum() / (2 * np.pi)) if first is not None else 0.3
+    radius = radius if radius > 0 else 0.3
+    drift = _actuated_drift(system, spec)
+    out = [first] if first is not None else []
+    while len(out) < spec.starts:
+        out.append(_loop(m, K, radius, rng, spec.shape.closed, drift))
+    if spec.shape.closed:
+        out = [W - W.mean(axis=1, keepdims=True) for W in out]
+    return out
+
+
+def _synthesized(system: DriftlessSystem, spec: _Spec) -> np.ndarray | None:
+    from ._synthesis import synthesize  # optimal strokes start from the synthesized one; synthesis may use them
+
+    d = spec.target - spec.x0
+    if not np.any(d):
+        return None
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            res = synthesize(system, spec.x0, d / np.linalg.norm(d), float(np.linalg.norm(d)), params=spec.params)
+    except Exception:  # noqa: BLE001 - no synthesized start: random loops instead
+        return None
+    return _resample(res.stroke, spec.shape.segments)
+
+
+def _actuated_drift(system: DriftlessSystem, spec: _Spec) -> np.ndarray:
+    """Net input that a random start should carry: the target's change of directly actuated coordinates."""
+    drift = np.zeros(system.n_inputs)
+    pt = spec.x0
+    try:
+        G = np.atleast_2d(system.evaluate(list(system.field_names), pt, spec.params))  # (m, n)
+    except Exception:  # noqa: BLE001
+        return drift
+    for j in range(system.n_inputs):
+        hits = np.flatnonzero(np.abs(G[j] - 1.0) < 1e-12)
+        for i in hits:
+            if np.all(np.abs(np.delete(G[:, i], j)) < 1e-12) and spec.shape.fixed[i] and np.isfinite(spec.target[i]):
+                drift[j] = spec.target[i] - pt[i]
+    return drift
+
+
+def _taus0(spec: _Spec, W0: np.ndarray) -> np.ndarray:
+    K = spec.shape.segments
+    if spec.shape.cost == "time":
+        b = spec.ubounds
+        need = np.max(np.abs(W0) / b[:, None], axis=0)
+        return np.maximum(need * 1.05, 1e-3)
+    return np.full(K, spec.total_time / K)
+
+
+def _solve_from(prob: Transcription, spec: _Spec, W0: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, float, float, dict]:
+    """(z, cost of the start, cost reached (NaN on failure), IPOPT stats) from one start."""
+    taus0 = _taus0(spec, W0)
+    z0 = prob.initial(W0, taus0, P)
+    start_cost = float(prob.cost_function(z0, P))
+    lbx = np.full(prob.nz, -np.inf)
+    if prob.nt:
+        lbx[-prob.nt:] = 1e-6 * spec.total_time / spec.shape.segments if spec.shape.cost != "time" else 1e-9
+    z, stats = prob.solve(z0, P, lbx)
+    reached = float(prob.cost_function(z, P)) if np.all(np.isfinite(z)) else math.nan
+    if not stats.get("success"):
+        stats.setdefault("return_status", "failure")
+    return z, start_cost, reached if stats.get("success") else math.nan, stats
+
+
+def _durations(spec: _Spec, prob: Transcription, W: np.ndarray, tv: np.ndarray, P: np.ndarray) -> np.ndarray:
+    K = spec.shape.segments
+    if prob.nt == K:
+        return np.maximum(np.asarray(tv, dtype=float), 1e-12)
+    if prob.nt == 1:
+        return np.full(K, float(tv[0]) / K)
+    if spec.shape.cost == "length" and spec.shape.durations == "free":  # constant speed along the path
+        lengths = np.linalg.norm(W, axis=0)
+        if lengths.sum() > 0:
+            return np.maximum(spec.total_time * lengths / lengths.sum(), 1e-12 * spec.total_time)
+    return np.full(K, spec.total_time / K)
+
+
+def _stroke(system: DriftlessSystem, spec: _Spec, prob: Transcription, W: np.ndarray, tv: np.ndarray,
+            P: np.ndarray) -> Stroke:
+    taus = _durations(spec, prob, W, tv, P)
+    if spec.ubounds is not None:  # a polished stroke must still respect |u| <= b
+        taus = np.maximum(taus, np.max(np.abs(W) / spec.ubounds[:, None], axis=0))
+    return Stroke(taus, (W / taus).T, system.field_names)
+
+
+def _resimulate(system: DriftlessSystem, spec: _Spec, stroke: Stroke, dense: bool = False) -> Any:
+    return simulate(system, stroke, spec.x0, params=spec.params, rtol=_RESIM_RTOL, atol=_RESIM_ATOL, dense=dense)
+
+
+def _polish(system: DriftlessSystem, prob: Transcription, spec: _Spec, W: np.ndarray,
+            P: np.ndarray) -> tuple[np.ndarray, int, np.ndarray, float, str]:
+    """Newton steps on the re-simulated end state: ``W`` corrected until the fixed coordinates are within ``tol``.
+
+    The Jacobian is the program's (RK4); the residual is the re-simulated one, so the iteration converges to the
+    exact end state. Each step is the least-norm correction that keeps the net input zero for closed strokes.
+    """
+    fixed = np.flatnonzero(spec.shape.fixed)
+    scale = float(np.linalg.norm(spec.target[fixed] - spec.x0[fixed])) if fixed.size else 1.0
+    scale = scale if scale > 0 else 1.0
+    K, m = spec.shape.segments, system.n_inputs
+    taus = np.full(K, 1.0)
+    steps = 0
+    msg = ""
+    final = np.full(system.dimension, np.nan)
+    error = math.inf
+    for steps in range(_POLISH_ITER + 1):
+        stroke = Stroke(taus, W.T, system.field_names)
+        try:
+            final = _resimulate(system, spec, stroke).final
+        except (SimulationError, ValidityError) as exc:
+            return W, steps, final, math.inf, f"the re-simulated stroke fails: {exc}"
+        if not fixed.size:
+            return W, 0, final, 0.0, ""
+        residual = spec.target[fixed] - final[fixed]
+        error = float(np.linalg.norm(residual)) / scale
+        if error <= spec.tol or steps == _POLISH_ITER:
+            break
+        _, J = prob.end_function(W, P)
+        J = np.asarray(J)[fixed, :]
+        rows = [J]
+        rhs = [residual]
+        if spec.shape.closed:
+            C = np.kron(np.ones((1, K)), np.eye(m))  # Σ_k w_k (column-major vec of W)
+            rows.append(C)
+            rhs.append(-C @ W.ravel(order="F"))
+        A = np.vstack(rows)
+        delta = np.linalg.lstsq(A, np.concatenate(rhs), rcond=None)[0]
+        W = W + delta.reshape(m, K, order="F")
+    if error > spec.tol:
+        msg = f"the re-simulated end state misses the target by {error:.2e} (relative) > tol = {spec.tol:g}"
+    return W, steps, final, error, msg
+
+
+def _path_margins(system: DriftlessSystem, spec: _Spec, stroke: Stroke) -> tuple[dict[str, float], str]:
+    """Smallest slack of the bounds and of the validity margin on the dense re-simulated path, and what fails."""
+    margins: dict[str, float] = {}
+    msgs = []
+    try:
+        sim = _resimulate(system, spec, stroke, dense=32)
+    except (SimulationError, ValidityError) as exc:
+        return {"bounds": math.nan, "validity": math.nan}, f"the re-simulated path fails: {exc}"
+    path = sim.trajectory
+    tol = 1e-9
+    if spec.shape.bounded:
+        idx = list(spec.shape.bounded)
+        slack = np.minimum(path[:, idx] - spec.lower, spec.upper - path[:, idx])
+        margins["bounds"] = float(slack.min())
+        if slack.min() < -tol * max(1.0, float(np.abs(spec.upper - spec.lower).max())):
+            j = int(np.argmin(slack.min(axis=0)))
+            msgs.append(f"the bound of {system.state_names[idx[j]]!r} is violated by {-slack.min():.3g} on the path")
+    if spec.shape.validity:
+        values = _validity_values(system, path, spec.params)
+        margins["validity"] = float(values.min() - spec.margin)
+        if values.min() < spec.margin - tol * max(1.0, abs(spec.margin)):
+            msgs.append(f"the validity margin {spec.margin:g} is violated on the path (smallest value {values.min():.6g})")
+    return margins, "; ".join(msgs)
+
+
+def _validity_values(system: DriftlessSystem, path: np.ndarray, params: Any) -> np.ndarray:
+    import casadi as ca
+
+    cache = system.evaluator.memo("optimal_validity", dict)
+    fn = cache.get("fn")
+    if fn is None:
+        conds = [ca.vec(e) for e in system.validity_expressions.values()]
+        fn = cache["fn"] = ca.Function("validity", [system.state, system.params], [ca.vertcat(*conds)])
+    pmat, _ = system.param_matrix(params)
+    out = fn.map(path.shape[0])(path.T, np.repeat(pmat, path.shape[0], axis=1))
+    return np.asarray(out)
+
+
+def _cost_of(prob: Transcription, spec: _Spec, stroke: Stroke, W: np.ndarray, tv: np.ndarray, P: np.ndarray) -> float:
+    """The cost of the final stroke: exact for length, effort and time; the program's quadrature otherwise."""
+    name = spec.cost_name
+    if name == "length":
+        return float(stroke.durations @ np.linalg.norm(stroke.controls, axis=1))
+    if name == "effort":
+        return float(stroke.effort)
+    if name == "time":
+        return float(stroke.total_time)
+    # the shooting states and durations of the final stroke (RK4 of the program), then the program's cost
+    return float(prob.cost_function(prob.initial(W, stroke.durations, P), P))
+
+
+def _history(stats: Mapping[str, Any]) -> tuple[float, ...]:
+    """The objective at every IPOPT iteration (CasADi records them in ``stats()["iterations"]``)."""
+    its = stats.get("iterations") or {}
+    return tuple(float(v) for v in its.get("obj", ()))
+
+
+def _budget_radius(spec: _Spec, budget: float) -> float:
+    """A loop radius whose cost is about half the budget (a feasible, interior start)."""
+    name = spec.cost_name
+    if name == "length":
+        return 0.5 * budget / (2 * np.pi)
+    if name == "effort":
+        return 0.5 * math.sqrt(budget * spec.total_time) / (2 * np.pi)
+    return 0.1

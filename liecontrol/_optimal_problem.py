@@ -1,0 +1,407 @@
+"""The nonlinear program behind optimal strokes: direct multiple shooting of piecewise-constant controls.
+
+A stroke of ``K`` segments is written in *segment displacements* ``w_k = τ_k u_k``
+(the flow of ``u_k`` for a time ``τ_k`` is the flow of ``w_k`` for unit
+time), so the path depends on the ``w_k`` only and the durations ``τ_k``
+enter the costs alone. The decision variables are the ``w_k`` (``m × K``), the
+states ``X_k`` at the ends of the segments (``n × K``, multiple shooting) and,
+where time matters, the durations (one total time for equal segments, one
+``τ_k`` per segment for free ones).
+
+Each segment is integrated by ``S`` steps of the classical Runge–Kutta method
+of order 4 on ``x' = G(x) w`` over unit time (global error ``O((|w| L / S)^4)``
+for fields with Lipschitz constant ``L``; exact for fields of degree ≤ 1 such as
+the Heisenberg system); the integrand of the metric or of a user cost is
+integrated alongside. The states after every step are the *nodes* at which
+state bounds and validity margins are imposed, so that they hold along the
+whole path and not only at the switches. The optimiser re-simulates the
+solution with :func:`liecontrol.simulate` and corrects it (Newton on the end
+state) in :mod:`liecontrol._optimal`; this module only states and solves the
+program.
+
+Every numeric input (start, target, model parameters, total time, margin,
+bounds, budget, direction) is a parameter of the program, so one compiled
+:class:`Transcription` serves every call with the same structure
+(:class:`ProblemShape`); the transcriptions are cached per system.
+"""
+
+from __future__ import annotations
+
+from collections import OrderedDict
+from dataclasses import dataclass
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from ._errors import InvalidInputError
+from ._quiet import quiet_native_stderr
+from ._system import DriftlessSystem
+from ._threads import SYMBOLIC_LOCK, casadi_name
+
+__all__ = ["COSTS", "ProblemShape", "Transcription", "transcription", "SMOOTHING"]
+
+COSTS = ("length", "effort", "time", "metric")
+"""The named costs; a callable ``cost(x, u) -> SX`` (a running cost density) is the fifth kind."""
+
+SMOOTHING = 1e-9
+"""The norm ``|w|`` of the length cost is smoothed as ``sqrt(|w|² + SMOOTHING²) − SMOOTHING`` (differentiable at 0)."""
+
+_CACHE_SIZE = 8
+
+
+@dataclass(frozen=True)
+class ProblemShape:
+    """The structure of a program: what a compiled :class:`Transcription` is built for (its cache key).
+
+    Attributes
+    ----------
+    segments : int
+        ``K``.
+    substeps : int
+        Runge–Kutta steps per segment.
+    cost : str or callable
+        One of :data:`COSTS`, or a running cost density ``cost(x, u) -> SX``.
+    durations : {"equal", "free"}
+        Equal segments (one total time) or one duration per segment.
+    fixed : tuple of bool
+        Which end coordinates the target fixes.
+    closed : bool
+        The net input vanishes (``Σ w_k = 0``).
+    bounded : tuple of int
+        State coordinates with bounds along the path.
+    validity : bool
+        Validity conditions of the system imposed (with a margin) along the path.
+    input_bounded : bool
+        Bounds on the controls ``|u_i| ≤ b_i``.
+    objective : {"stroke", "gait"}
+        Minimise the cost to reach the target, or maximise the displacement along
+        a direction with the cost bounded (closed strokes).
+    """
+
+    segments: int
+    substeps: int
+    cost: Any
+    durations: str
+    fixed: tuple[bool, ...]
+    closed: bool
+    bounded: tuple[int, ...]
+    validity: bool
+    input_bounded: bool
+    objective: str = "stroke"
+
+    @property
+    def time_variables(self) -> int:
+        """How many duration variables the program has: 0 (fixed equal durations), 1 (a total time) or ``K``."""
+        if self.durations == "free" and self.cost != "length":
+            return self.segments
+        return 1 if self.cost == "time" else 0
+
+
+class Transcription:
+    """The compiled program of one :class:`ProblemShape` for one system.
+
+    Parameters
+    ----------
+    system : DriftlessSystem
+        The system.
+    shape : ProblemShape
+        The structure.
+
+    Notes
+    -----
+    Layout of the variables ``z``: ``vec(W)`` (``m·K``, column ``k`` is
+    ``w_k``), ``vec(X)`` (``n·K``), then the duration variables
+    (:attr:`ProblemShape.time_variables`). Layout of the parameters:
+    ``x0 (n)``, ``target (n)``, model parameters ``(p)``, total time, margin,
+    lower and upper state bounds (``len(bounded)`` each), input bounds ``(m)``,
+    budget, direction ``(n)``.
+    """
+
+    def __init__(self, system: DriftlessSystem, shape: ProblemShape) -> None:
+        self.system = system
+        self.shape = shape
+        n, m, K, S = system.dimension, system.n_inputs, shape.segments, shape.substeps
+        self.n, self.m = n, m
+        nb = len(shape.bounded)
+        with SYMBOLIC_LOCK:
+            self._build(system, shape, n, m, K, S, nb)
+
+    # ------------------------------------------------------------------ building
+    def _segment_function(self, system: DriftlessSystem, shape: ProblemShape, S: int) -> ca.Function:
+        """``(x, w, tau, p) -> (nodes (n, S), integral)``: RK4 on ``x' = G(x) w`` over unit time."""
+        x, p = system.state, system.params
+        n, m = self.n, self.m
+        w = ca.SX.sym("w", m)
+        tau = ca.SX.sym("tau")
+        G = ca.horzcat(*[system.fields[k] for k in system.field_names])
+        density = self._density(system, shape, x, w, tau, p)
+        rhs = ca.Function("rhs", [x, w, tau, p], [ca.vertcat(G @ w, density)])
+        z = ca.vertcat(x, 0)
+        h = 1.0 / S
+        nodes = []
+        for _ in range(S):
+            k1 = rhs(z[:n], w, tau, p)
+            k2 = rhs(z[:n] + h / 2 * k1[:n], w, tau, p)
+            k3 = rhs(z[:n] + h / 2 * k2[:n], w, tau, p)
+            k4 = rhs(z[:n] + h * k3[:n], w, tau, p)
+            z = z + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            nodes.append(z[:n])
+        return ca.Function(
+            f"{casadi_name(system.name)}_segment", [x, w, tau, p], [ca.cse(ca.horzcat(*nodes)), ca.cse(z[n])],
+            ["x", "w", "tau", "p"], ["nodes", "integral"],
+        )
+
+    @staticmethod
+    def _density(system: DriftlessSystem, shape: ProblemShape, x: ca.SX, w: ca.SX, tau: ca.SX, p: ca.SX) -> ca.SX:
+        """The integrand over unit time of the segment: ``wᵀQw`` (metric), ``τ·L(x, w/τ)`` (callable), else 0."""
+        if shape.cost == "metric":
+            Q = system.metric
+            return ca.bilin(Q, w, w) if hasattr(ca, "bilin") else ca.mtimes([w.T, Q, w])
+        if callable(shape.cost):
+            value = shape.cost(x, w / tau)
+            value = ca.SX(value) if not isinstance(value, ca.SX) else value
+            if value.shape != (1, 1):
+                raise InvalidInputError(f"`cost` must return a scalar SX expression, got shape {value.shape}")
+            extra = [s.name() for s in ca.symvar(value) if not _depends_on_known(s, x, w, tau, p)]
+            if extra:
+                raise InvalidInputError(
+                    f"`cost` depends on symbol(s) {', '.join(sorted(set(extra)))} that are neither the state "
+                    "nor the control it is given"
+                )
+            return tau * value
+        return ca.SX(0)
+
+    def _build(self, system: DriftlessSystem, shape: ProblemShape, n: int, m: int, K: int, S: int, nb: int) -> None:
+        seg = self._segment_function(system, shape, S)
+        self.segment = seg
+        np_ = system.params.numel()
+        # parameters
+        P = ca.MX.sym("P", 2 * n + np_ + 2 + 2 * nb + m + 1 + n)
+        offs = np.cumsum([0, n, n, np_, 1, 1, nb, nb, m, 1, n])
+        x0, target, pm, T, margin, lb, ub, ubnd, budget, direction = (P[offs[i]:offs[i + 1]] for i in range(10))
+        self.param_layout = offs
+        nt = shape.time_variables
+        W = ca.MX.sym("W", m, K)
+        X = ca.MX.sym("X", n, K)
+        tv = ca.MX.sym("tau", nt) if nt else ca.MX(0, 1)
+        if nt == K:
+            taus = tv.T
+        elif nt == 1:
+            taus = ca.repmat(tv / K, 1, K)
+        else:
+            taus = ca.repmat(T / K, 1, K)
+        starts = ca.horzcat(x0, X[:, :-1])
+        nodes, integrals = seg.map(K)(starts, W, taus, ca.repmat(pm, 1, K))
+        ends = nodes[:, [(k + 1) * S - 1 for k in range(K)]]
+        g, lbg, ubg = [], [], []  # lbg/ubg as MX expressions of the parameters
+
+        def add(expr: ca.MX, lo: Any, hi: Any) -> None:
+            g.append(ca.vec(expr))
+            size = expr.numel()
+            lbg.append(ca.vec(lo) if isinstance(lo, ca.MX) else ca.MX(ca.DM.ones(size) * lo))
+            ubg.append(ca.vec(hi) if isinstance(hi, ca.MX) else ca.MX(ca.DM.ones(size) * hi))
+
+        add(ends - X, 0, 0)  # continuity
+        if shape.objective == "stroke":
+            idx = [i for i, f in enumerate(shape.fixed) if f]
+            if idx:
+                add(X[idx, K - 1] - target[idx], 0, 0)
+        if shape.closed:
+            add(ca.sum2(W), 0, 0)
+        for j, i in enumerate(shape.bounded):  # state bounds at every node
+            add(nodes[i, :], ca.repmat(lb[j], nodes.shape[1], 1), ca.repmat(ub[j], nodes.shape[1], 1))
+        if shape.validity:
+            conds = [ca.vec(e) for e in system.validity_expressions.values()]
+            vfun = ca.Function("validity", [system.state, system.params], [ca.vertcat(*conds)])
+            nn = nodes.shape[1]
+            values = vfun.map(nn)(nodes, ca.repmat(pm, 1, nn))
+            add(values, ca.repmat(margin, values.numel(), 1), ca.inf)
+        if shape.input_bounded:
+            bt = ca.repmat(ubnd, 1, K) * ca.repmat(taus, m, 1)  # |w_k,i| ≤ b_i τ_k
+            add(W - bt, -ca.inf, 0)
+            add(W + bt, 0, ca.inf)
+        if nt == K and shape.cost != "time":
+            add(ca.sum1(tv) - T, 0, 0)
+        cost = self._cost(shape, W, taus, integrals, tv)
+        if shape.objective == "gait":
+            add(cost, -ca.inf, budget)
+            f = -ca.dot(direction, X[:, K - 1] - x0)
+        else:
+            f = cost
+        z = ca.vertcat(ca.vec(W), ca.vec(X), tv)
+        self.nz, self.nt = z.numel(), nt
+        self.g_bounds = ca.Function("g_bounds", [P], [ca.vertcat(*lbg), ca.vertcat(*ubg)])
+        self.cost_function = ca.Function("cost", [z, P], [cost])
+        self.nodes_function = ca.Function("nodes", [z, P], [nodes])
+        nlp = {"x": z, "p": P, "f": f, "g": ca.vertcat(*g)}
+        opts = {
+            "ipopt.print_level": 0,
+            "ipopt.sb": "yes",
+            "print_time": False,
+            "ipopt.tol": 1e-10,
+            "ipopt.acceptable_tol": 1e-7,
+            "ipopt.max_iter": 500,
+            "error_on_fail": False,
+        }
+        self.solver = ca.nlpsol(f"{casadi_name(system.name)}_optimal", "ipopt", nlp, opts)
+        # the end state of single shooting from x0 (the polish's Jacobian)
+        wk = ca.MX.sym("w", m, K)
+        xk = x0
+        for k in range(K):
+            xk = seg(xk, wk[:, k], 1.0, pm)[0][:, S - 1]
+        self.end_function = ca.Function("end", [wk, P], [xk, ca.jacobian(xk, ca.vec(wk))])
+
+    @staticmethod
+    def _cost(shape: ProblemShape, W: ca.MX, taus: ca.MX, integrals: ca.MX, tv: ca.MX) -> ca.MX:
+        if shape.cost == "length":
+            return ca.sum2(ca.sqrt(ca.sum1(W**2) + SMOOTHING**2) - SMOOTHING)
+        if shape.cost == "effort":
+            return ca.sum2(ca.sum1(W**2) / taus)
+        if shape.cost == "metric":
+            return ca.sum2(integrals / taus)
+        if shape.cost == "time":
+            return ca.sum1(tv)
+        return ca.sum2(integrals)  # a callable: Σ τ_k ∫ L(x, w_k/τ_k) ds, τ inside the integrand
+
+    # ------------------------------------------------------------------ numbers
+    def parameters(
+        self,
+        x0: np.ndarray,
+        target: np.ndarray,
+        pvec: np.ndarray,
+        total_time: float,
+        margin: float,
+        lower: np.ndarray,
+        upper: np.ndarray,
+        input_bounds: np.ndarray,
+        budget: float,
+        direction: np.ndarray,
+    ) -> np.ndarray:
+        """The parameter vector of the program (layout in the class notes).
+
+        Parameters
+        ----------
+        x0, target : numpy.ndarray, shape (n,)
+            Start and target (free coordinates of the target are ignored).
+        pvec : numpy.ndarray, shape (p,)
+            Model parameters.
+        total_time : float
+            Total time of the stroke (fixed unless the cost is time).
+        margin : float
+            Margin of the validity conditions.
+        lower, upper : numpy.ndarray, shape (len(bounded),)
+            State bounds.
+        input_bounds : numpy.ndarray, shape (m,)
+            Bounds ``b_i`` of ``|u_i|``.
+        budget : float
+            Cost budget (gaits).
+        direction : numpy.ndarray, shape (n,)
+            Unit direction of a gait's displacement.
+
+        Returns
+        -------
+        numpy.ndarray
+        """
+        return np.concatenate([x0, target, pvec, [total_time, margin], lower, upper, input_bounds, [budget], direction])
+
+    def initial(self, W0: np.ndarray, taus0: np.ndarray, P: np.ndarray) -> np.ndarray:
+        """A consistent initial point: the shooting states integrated from ``x0`` with the program's integrator.
+
+        Parameters
+        ----------
+        W0 : numpy.ndarray, shape (m, K)
+            Segment displacements.
+        taus0 : numpy.ndarray, shape (K,)
+            Durations.
+        P : numpy.ndarray
+            Parameters (:meth:`parameters`).
+
+        Returns
+        -------
+        numpy.ndarray, shape (nz,)
+        """
+        n, K, S = self.n, self.shape.segments, self.shape.substeps
+        offs = self.param_layout
+        x = np.asarray(P[offs[0]:offs[1]], dtype=float)
+        pm = np.asarray(P[offs[2]:offs[3]], dtype=float)
+        X = np.zeros((n, K))
+        with quiet_native_stderr():
+            for k in range(K):
+                x = np.asarray(self.segment(x, W0[:, k], float(taus0[k]), pm)[0])[:, S - 1]
+                X[:, k] = x
+        nt = self.nt
+        tv = taus0 if nt == K else (np.array([taus0.sum()]) if nt == 1 else np.zeros(0))
+        return np.concatenate([W0.ravel(order="F"), X.ravel(order="F"), tv])
+
+    def solve(self, z0: np.ndarray, P: np.ndarray, lbx: np.ndarray | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+        """Run IPOPT from ``z0``.
+
+        Parameters
+        ----------
+        z0 : numpy.ndarray, shape (nz,)
+            Initial point.
+        P : numpy.ndarray
+            Parameters.
+        lbx : numpy.ndarray, optional
+            Lower bounds of the variables (durations must stay positive).
+
+        Returns
+        -------
+        z : numpy.ndarray, shape (nz,)
+        stats : dict
+            IPOPT's statistics (``return_status``, ``iter_count``, ``success``, times).
+        """
+        lbg, ubg = (np.asarray(v, dtype=float).ravel() for v in self.g_bounds(P))
+        lo = np.full(self.nz, -np.inf) if lbx is None else lbx
+        with quiet_native_stderr():
+            sol = self.solver(x0=z0, p=P, lbg=lbg, ubg=ubg, lbx=lo, ubx=np.full(self.nz, np.inf))
+        return np.asarray(sol["x"], dtype=float).ravel(), dict(self.solver.stats())
+
+    def split(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(W (m, K), X (n, K), duration variables)`` of a variable vector.
+
+        Parameters
+        ----------
+        z : numpy.ndarray, shape (nz,)
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+        """
+        m, n, K = self.m, self.n, self.shape.segments
+        W = z[: m * K].reshape(m, K, order="F")
+        X = z[m * K : (m + n) * K].reshape(n, K, order="F")
+        return W, X, z[(m + n) * K :]
+
+
+def _depends_on_known(s: ca.SX, *known: ca.SX) -> bool:
+    h = s.element_hash()
+    return any(h == k[i].element_hash() for k in known for i in range(k.numel()))
+
+
+def transcription(system: DriftlessSystem, shape: ProblemShape) -> Transcription:
+    """The compiled program of ``shape`` for ``system`` (built once, cached per system, least recently used dropped).
+
+    Parameters
+    ----------
+    system : DriftlessSystem
+        The system.
+    shape : ProblemShape
+        The structure of the program.
+
+    Returns
+    -------
+    Transcription
+    """
+    cache: OrderedDict[Any, Transcription] = system.evaluator.memo("optimal_transcriptions", OrderedDict)
+    key = (shape, id(shape.cost) if callable(shape.cost) else None)
+    found = cache.get(key)
+    if found is not None:
+        cache.move_to_end(key)
+        return found
+    built = Transcription(system, shape)
+    cache[key] = built
+    if len(cache) > _CACHE_SIZE:
+        cache.popitem(last=False)
+    return built
