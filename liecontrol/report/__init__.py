@@ -3,7 +3,8 @@
 :func:`rank_report` describes a :class:`~liecontrol.RankReport` with its
 system and parameters and warns at near-singular points;
 :func:`stroke_report` simulates a stroke and compares the end state with the
-Chen–Fliess prediction of each order. Text, Markdown and JSON need only
+Chen–Fliess prediction of each order; :func:`optimal_report` describes an
+optimal stroke or gait (:func:`optimal_figures`: its figures as PNG files). Text, Markdown and JSON need only
 numpy; HTML draws its figures with matplotlib (``pip install
 'liecontrol[plots]'``) and embeds them as PNG data URIs. The JSON schemas are
 documented in :mod:`liecontrol.report._schema` and ``docs/report-schema.md``.
@@ -21,6 +22,7 @@ from ._closed_forms import CLOSED_FORMS_SCHEMA, ClosedFormSection, compute_secti
 from ._figures import MissingDependencyError
 from ._formats import FORMATS
 from ._locus_text import locus_text
+from ._optimal_report import OPTIMAL_FIGURES, OPTIMAL_REPORT_SCHEMA, optimal_figures, optimal_report
 from ._rank_report import rank_figures, rank_report
 from ._rank_text import rank_markdown, rank_text
 from ._schema import REPORT_SCHEMA, STROKE_REPORT_SCHEMA, dumps
@@ -33,6 +35,10 @@ __all__ = [
     "rank_report",
     "rank_figures",
     "stroke_report",
+    "optimal_report",
+    "optimal_figures",
+    "OPTIMAL_REPORT_SCHEMA",
+    "OPTIMAL_FIGURES",
     "near_singular_warnings",
     "ReportWarning",
     "MissingDependencyError",
