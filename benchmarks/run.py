@@ -6,7 +6,8 @@ Scripts, in this order (each importable as ``main(argv) -> int``):
 2. ``bench_strokes.py``   — the paper's stroke, liecontrol.simulate against scipy solve_ivp;
 3. ``bench_rank.py``      — rank test at one point, 10⁴-point maps, build in a fresh process, memory;
 4. ``bench_synthesis.py`` — synthesize with Newton refinement against SciPy least_squares;
-5. ``bench_scaling.py``   — build and evaluation against bracket depth and number of links (plots).
+5. ``bench_optimal.py``   — optimal_stroke against synthesize's stroke and SciPy SLSQP (the optimal-strokes issue);
+6. ``bench_scaling.py``   — build and evaluation against bracket depth and number of links (plots).
 
 ``--quick`` passes ``--quick`` to every script (a smoke run, < 2 min in all);
 the default is the full run (about half an hour on 2 cores, most of it
@@ -33,7 +34,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import _common as C  # noqa: E402
 
-SCRIPTS: tuple[str, ...] = ("brackets", "strokes", "rank", "synthesis", "scaling")
+SCRIPTS: tuple[str, ...] = ("brackets", "strokes", "rank", "synthesis", "optimal", "scaling")
 
 
 def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
@@ -47,7 +48,8 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
                         help="run only this script (repeatable)")
     parser.add_argument("--skip", action="append", choices=SCRIPTS, default=[], help="leave a script out")
     parser.add_argument("--no-jit", action="store_true",
-                        help="pass --no-jit to bench_strokes, bench_rank and bench_synthesis (virtual machine only)")
+                        help="pass --no-jit to bench_strokes, bench_rank, bench_synthesis and bench_optimal (virtual "
+                        "machine only)")
     parser.add_argument("--script-args", nargs=2, action="append", default=[], metavar=("SCRIPT", "ARGS"),
                         help="extra arguments of one script, e.g. --script-args brackets '--sympy-budget 60' "
                         "(repeatable)")
@@ -116,7 +118,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         argv_s = ["--quick"] if args.quick else []
         if name == "scaling" and args.plot_dir:
             argv_s += ["--plot-dir", args.plot_dir]
-        if args.no_jit and name in ("strokes", "rank", "synthesis"):
+        if args.no_jit and name in ("strokes", "rank", "synthesis", "optimal"):
             argv_s.append("--no-jit")
         argv_s += args.extra.get(name, [])
         banner = f"##### bench_{name}.py {' '.join(argv_s)}".rstrip()

@@ -18,7 +18,7 @@ BENCH = Path(__file__).resolve().parents[1] / "benchmarks"
 
 
 SCRIPTS = ("_common", "numpy_purcell", "bench_brackets", "bench_strokes", "bench_rank", "bench_synthesis",
-           "bench_scaling", "run")
+           "bench_optimal", "bench_scaling", "run")
 
 
 @pytest.fixture(scope="module")
@@ -77,6 +77,17 @@ def test_bench_synthesis(bench, capsys, _recorder):
     out = capsys.readouterr().out
     assert rc == 0
     assert "synthesize, refined (virtual machine)" in out and "peer: least_squares" in out
+
+
+def test_bench_optimal(bench, capsys, _recorder):
+    rc = bench("bench_optimal").main(["--quick", "--no-jit", "--maxiter", "2"])
+    out = capsys.readouterr().out
+    assert rc == 0
+    assert "synthesize (today's stroke" in out and "optimal_stroke length, substeps 2 (virtual machine)" in out
+    assert "peer: SciPy SLSQP length" in out
+    names = [t.name for t in _recorder.targets]
+    assert any("closed 0.001 move" in n and "virtual machine" in n for n in names)
+    assert {t.status for t in _recorder.targets} <= {"MET", "NOT MET", "not measured"}
 
 
 def test_run_py_with_scaling(bench, capsys, tmp_path):
