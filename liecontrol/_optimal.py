@@ -33,6 +33,7 @@ Costs (``τ_k`` the durations, ``u_k`` the controls, ``w_k = τ_k u_k``):
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 import warnings
@@ -196,7 +197,7 @@ def optimal_stroke(
     start: Stroke | None = None,
     starts: int = 1,
     params: Mapping[str, float] | None = None,
-    substeps: int = DEFAULT_SUBSTEPS,
+    substeps: int | None = None,
     tol: float = 1e-9,
     seed: int = 0,
     jit: bool = False,
@@ -244,8 +245,9 @@ def optimal_stroke(
         size. The best converged one is kept; ``start_costs`` reports them all.
     params : mapping, optional
         Model parameters.
-    substeps : int, default 4
-        Runge–Kutta steps per segment inside the program.
+    substeps : int, optional
+        Runge–Kutta steps per segment inside the program; default: enough that one step moves the inputs by at
+        most about 0.5 (from the start strokes), between 1 and 16.
     tol : float, default 1e-9
         Relative accuracy of the end state after re-simulation (Newton polish).
     seed : int, default 0
@@ -272,29 +274,30 @@ def optimal_stroke(
     t_start = time.perf_counter()
     check_system(system)
     spec = _Spec.make(system, x0, target, direction, size, segments, cost, closed, bounds, input_bounds, margin,
-                      durations, total_time, params, substeps, tol, starts, seed, objective="stroke")
-    prob = transcription(system, spec.shape)
-    P = prob.parameters(spec.x0, np.nan_to_num(spec.target), spec.pvec, spec.total_time, spec.margin, spec.lower,
-                        spec.upper, spec.ubounds if spec.ubounds is not None else np.zeros(system.n_inputs), 0.0,
-                        np.zeros(system.dimension))
+                      durations, total_time, params, substeps, tol, starts, seed, objective="stroke", jit=jit)
     initial = _initial_strokes(system, spec, start)
-    outcomes = [_solve_from(prob, spec, W0, P) for W0 in initial]
-    costs = tuple(o[2] for o in outcomes)
-    ok = [i for i, o in enumerate(outcomes) if o[3]["success"] and np.isfinite(o[2])]
-    best = min(ok, key=lambda i: costs[i]) if ok else int(np.nanargmin(np.where(np.isfinite(costs), costs, np.inf)))
-    z, start_cost, _, stats = outcomes[best]
-    W, _, tv = prob.split(z)
-    W, polish, final, error, polish_msg = _polish(system, prob, spec, W, P)
-    stroke = _stroke(system, spec, prob, W, tv, P)
-    margins, margin_msg = _path_margins(system, spec, stroke)
-    cost_value = _cost_of(prob, spec, stroke, W, tv, P)
+    if substeps is None:
+        spec = _with_substeps(spec, _auto_substeps(initial))
+    # validity conditions are first left out of the program (they are rarely active and double IPOPT's
+    # iterations); the solution is kept when its dense re-simulated path satisfies them with the margin, else
+    # the program with them is solved from the same starts
+    attempts = [dataclasses.replace(spec, shape=dataclasses.replace(spec.shape, validity=False))] if (
+        spec.shape.validity and margin is None) else []
+    attempts.append(spec)
+    for attempt in attempts:
+        run = _run_stroke(system, attempt, spec, initial)
+        if not run["margin_msg"] or attempt is spec:
+            break
+    stroke, stats, costs, start_cost = run["stroke"], run["stats"], run["costs"], run["start_cost"]
+    final, error, polish, margins = run["final"], run["error"], run["polish"], run["margins"]
+    cost_value = run["cost"]
     problems = []
     if not stats["success"]:
         problems.append(f"IPOPT ended with {stats['return_status']}")
-    if polish_msg:
-        problems.append(polish_msg)
-    if margin_msg:
-        problems.append(margin_msg)
+    if run["polish_msg"]:
+        problems.append(run["polish_msg"])
+    if run["margin_msg"]:
+        problems.append(run["margin_msg"])
     result = OptimalStrokeResult(
         stroke=stroke,
         cost=cost_value,
@@ -319,6 +322,39 @@ def optimal_stroke(
     if not result.converged:
         warnings.warn(f"optimal_stroke did not converge: {result.message}", UserWarning, stacklevel=2)
     return result
+
+
+def _run_stroke(system: DriftlessSystem, attempt: _Spec, spec: _Spec, initial: list[np.ndarray]) -> dict[str, Any]:
+    """Solve the program of ``attempt`` from every start, polish the best, check it against the full ``spec``."""
+    prob = transcription(system, attempt.shape)
+    P = prob.parameters(attempt.x0, np.nan_to_num(attempt.target), attempt.pvec, attempt.total_time, attempt.margin,
+                        attempt.lower, attempt.upper,
+                        attempt.ubounds if attempt.ubounds is not None else np.zeros(system.n_inputs), 0.0,
+                        np.zeros(system.dimension))
+    outcomes = [_solve_from(prob, attempt, W0, P) for W0 in initial]
+    costs = tuple(o[2] for o in outcomes)
+    ok = [i for i, o in enumerate(outcomes) if o[3]["success"] and np.isfinite(o[2])]
+    best = min(ok, key=lambda i: costs[i]) if ok else int(np.nanargmin(np.where(np.isfinite(costs), costs, np.inf)))
+    z, start_cost, _, stats = outcomes[best]
+    W, _, tv = prob.split(z)
+    W, polish, final, error, polish_msg = _polish(system, prob, attempt, W, P)
+    stroke = _stroke(system, attempt, prob, W, tv, P)
+    margins, margin_msg = _path_margins(system, spec, stroke)
+    return {
+        "stroke": stroke, "stats": stats, "costs": costs, "start_cost": start_cost, "final": final, "error": error,
+        "polish": polish, "polish_msg": polish_msg, "margins": margins, "margin_msg": margin_msg,
+        "cost": _cost_of(prob, attempt, stroke, W, tv, P),
+    }
+
+
+def _auto_substeps(initial: list[np.ndarray]) -> int:
+    """Runge–Kutta steps per segment: a step moves the inputs by at most about 0.5 (between 1 and 16 steps)."""
+    largest = max((float(np.linalg.norm(W, axis=0).max()) for W in initial if W.size), default=0.0)
+    return int(np.clip(math.ceil(largest / 0.5), 1, 16))
+
+
+def _with_substeps(spec: _Spec, substeps: int) -> _Spec:
+    return dataclasses.replace(spec, shape=dataclasses.replace(spec.shape, substeps=substeps))
 
 
 def optimal_gait(
@@ -379,7 +415,7 @@ def optimal_gait(
         raise InvalidInputError("`direction` is required: the direction in which the gait should move the system")
     b = check_positive(budget, "budget")
     spec = _Spec.make(system, x0, None, direction, 1.0, segments, cost, True, bounds, input_bounds, margin, durations,
-                      total_time, params, substeps, 1e-9, starts, seed, objective="gait")
+                      total_time, params, substeps, 1e-9, starts, seed, objective="gait", jit=jit)
     d = spec.target - spec.x0
     d = d / np.linalg.norm(d)
     prob = transcription(system, spec.shape)
@@ -456,9 +492,9 @@ class _Spec:
     @staticmethod
     def make(system: DriftlessSystem, x0: Any, target: Any, direction: Any, size: Any, segments: Any, cost: Any,
              closed: Any, bounds: Any, input_bounds: Any, margin: Any, durations: Any, total_time: Any, params: Any,
-             substeps: Any, tol: Any, starts: Any, seed: Any, objective: str) -> "_Spec":
+             substeps: Any, tol: Any, starts: Any, seed: Any, objective: str, jit: Any = False) -> "_Spec":
         K = check_int(segments, "segments", 1, 1000)
-        S = check_int(substeps, "substeps", 1, 100)
+        S = DEFAULT_SUBSTEPS if substeps is None else check_int(substeps, "substeps", 1, 100)
         nstarts = check_int(starts, "starts", 1, 1000)
         check_int(seed, "seed", 0)
         cost = _check_cost(system, cost)
@@ -497,7 +533,7 @@ class _Spec:
                 raise InvalidInputError(f"`margin` needs validity conditions, and {system.name!r} declares none")
         shape = ProblemShape(
             segments=K, substeps=S, cost=cost, durations=durations, fixed=tuple(fixed), closed=bool(closed),
-            bounded=idx, validity=has_validity, input_bounded=ub is not None, objective=objective,
+            bounded=idx, validity=has_validity, input_bounded=ub is not None, objective=objective, jit=bool(jit),
         )
         return _Spec(shape, cost if isinstance(cost, str) else "custom", start, tgt, pmat[:, 0], params, T, mg,
                      lo, hi, ub, tol, nstarts, int(seed))
@@ -638,6 +674,10 @@ def _polish(system: DriftlessSystem, prob: Transcription, spec: _Spec, W: np.nda
         J = np.asarray(J)[fixed, :]
         rows = [J]
         rhs = [residual]
+        active = _active_bounds(prob, spec, W, P)
+        if active is not None:
+            rows.append(active[0])
+            rhs.append(active[1])
         if spec.shape.closed:
             C = np.kron(np.ones((1, K)), np.eye(m))  # Σ_k w_k (column-major vec of W)
             rows.append(C)
@@ -648,6 +688,26 @@ def _polish(system: DriftlessSystem, prob: Transcription, spec: _Spec, W: np.nda
     if error > spec.tol:
         msg = f"the re-simulated end state misses the target by {error:.2e} (relative) > tol = {spec.tol:g}"
     return W, steps, final, error, msg
+
+
+def _active_bounds(prob: Transcription, spec: _Spec, W: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """Rows holding the nodes that sit on (or beyond) a state bound at that bound during a polish step."""
+    if prob.bounded_nodes_function is None:
+        return None
+    values, jac = prob.bounded_nodes_function(W, P)
+    values = np.asarray(values, dtype=float).ravel()
+    jac = np.asarray(jac, dtype=float)
+    nb = len(spec.shape.bounded)
+    lo = np.tile(spec.lower, values.size // nb)
+    hi = np.tile(spec.upper, values.size // nb)
+    width = np.maximum(hi - lo, 1e-300)
+    near_lo = values - lo <= 1e-6 * width
+    near_hi = hi - values <= 1e-6 * width
+    idx = np.flatnonzero(near_lo | near_hi)
+    if not idx.size:
+        return None
+    target = np.where(near_lo[idx], lo[idx], hi[idx])
+    return jac[idx, :], target - values[idx]
 
 
 def _path_margins(system: DriftlessSystem, spec: _Spec, stroke: Stroke) -> tuple[dict[str, float], str]:

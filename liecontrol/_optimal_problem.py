@@ -77,6 +77,9 @@ class ProblemShape:
     objective : {"stroke", "gait"}
         Minimise the cost to reach the target, or maximise the displacement along
         a direction with the cost bounded (closed strokes).
+    jit : bool
+        The segment integrator and its Jacobian compiled to native code; IPOPT then
+        uses a limited-memory Hessian (native code has first derivatives only).
     """
 
     segments: int
@@ -89,6 +92,7 @@ class ProblemShape:
     validity: bool
     input_bounded: bool
     objective: str = "stroke"
+    jit: bool = False
 
     @property
     def time_variables(self) -> int:
@@ -175,6 +179,13 @@ class Transcription:
     def _build(self, system: DriftlessSystem, shape: ProblemShape, n: int, m: int, K: int, S: int, nb: int) -> None:
         seg = self._segment_function(system, shape, S)
         self.segment = seg
+        compiled = None
+        if shape.jit:
+            from ._compile import native
+
+            compiled = native(seg, jacobian=True)
+        self.native = compiled is not None
+        seg_nlp = compiled if compiled is not None else seg
         np_ = system.params.numel()
         # parameters
         P = ca.MX.sym("P", 2 * n + np_ + 2 + 2 * nb + m + 1 + n)
@@ -192,7 +203,7 @@ class Transcription:
         else:
             taus = ca.repmat(T / K, 1, K)
         starts = ca.horzcat(x0, X[:, :-1])
-        nodes, integrals = seg.map(K)(starts, W, taus, ca.repmat(pm, 1, K))
+        nodes, integrals = seg_nlp.map(K)(starts, W, taus, ca.repmat(pm, 1, K))
         ends = nodes[:, [(k + 1) * S - 1 for k in range(K)]]
         g, lbg, ubg = [], [], []  # lbg/ubg as MX expressions of the parameters
 
@@ -244,13 +255,24 @@ class Transcription:
             "ipopt.max_iter": 500,
             "error_on_fail": False,
         }
+        if self.native:
+            opts["ipopt.hessian_approximation"] = "limited-memory"
         self.solver = ca.nlpsol(f"{casadi_name(system.name)}_optimal", "ipopt", nlp, opts)
         # the end state of single shooting from x0 (the polish's Jacobian)
         wk = ca.MX.sym("w", m, K)
         xk = x0
+        path = []
         for k in range(K):
-            xk = seg(xk, wk[:, k], 1.0, pm)[0][:, S - 1]
+            nodes_k = seg(xk, wk[:, k], 1.0, pm)[0]
+            path.append(nodes_k)
+            xk = nodes_k[:, S - 1]
         self.end_function = ca.Function("end", [wk, P], [xk, ca.jacobian(xk, ca.vec(wk))])
+        bounded = list(shape.bounded)
+        if bounded:  # the bounded coordinates at every node and their Jacobian (the polish keeps active bounds)
+            along = ca.vec(ca.horzcat(*path)[bounded, :])
+            self.bounded_nodes_function = ca.Function("bounded_nodes", [wk, P], [along, ca.jacobian(along, ca.vec(wk))])
+        else:
+            self.bounded_nodes_function = None
 
     @staticmethod
     def _cost(shape: ProblemShape, W: ca.MX, taus: ca.MX, integrals: ca.MX, tv: ca.MX) -> ca.MX:

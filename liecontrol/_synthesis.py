@@ -99,6 +99,34 @@ class SynthesisResult:
         )
 
 
+def _optimal_synthesis(
+    system: DriftlessSystem, point: np.ndarray, d: np.ndarray, size: float, closed: bool, words: list[str],
+    coeffs: np.ndarray, params: Any, tol: float, segments: int, jit: bool,
+) -> SynthesisResult:
+    """``synthesize(method="optimal")``: the length-optimal stroke, reported as a synthesis."""
+    import warnings
+
+    from ._optimal import optimal_stroke  # the optimiser starts from this module's strokes (deferred import)
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the result says converged=False itself
+        res = optimal_stroke(system, point, direction=d, size=size, segments=segments, closed=closed or None,
+                             params=params, tol=tol, jit=jit)
+    return SynthesisResult(
+        stroke=res.stroke,
+        x0=point,
+        target=point + size * d,
+        final=res.final,
+        words=tuple(words),
+        coefficients=np.asarray(coeffs, dtype=float),
+        amplitudes=np.zeros(len(words)),
+        error_before=res.error,
+        error_after=res.error,
+        iterations=res.iterations,
+        converged=res.converged,
+    )
+
+
 def _signed_word(tree: Any, negative: bool) -> Any:
     """For an even-depth word, the negative direction is the swapped bracket ``[B, A] = −[A, B]``."""
     return (tree[1], tree[0]) if negative else tree
@@ -160,6 +188,8 @@ def synthesize(
     rtol: float = 1e-12,
     atol: float = 1e-14,
     jit: bool = False,
+    method: str = "brackets",
+    segments: int = 12,
 ) -> SynthesisResult:
     """A stroke whose net displacement from ``x0`` is ``size · direction``.
 
@@ -205,6 +235,14 @@ def synthesize(
         the refinement can reach ``tol``).
     jit : bool, default False
         Natively compiled right-hand side (see :func:`simulate`).
+    method : {"brackets", "optimal"}, default "brackets"
+        ``"brackets"``: commutator strokes of the spanning brackets, refined by
+        Newton. ``"optimal"``: the shortest stroke of ``segments`` segments
+        (:func:`liecontrol.optimal_stroke`, cost ``"length"``; closed when no
+        net motion along the fields is asked for), started from the brackets'
+        stroke; ``words`` and ``coefficients`` are still those of the brackets.
+    segments : int, default 12
+        Segments of the optimal stroke (``method="optimal"``).
 
     Returns
     -------
@@ -229,6 +267,8 @@ def synthesize(
         raise InvalidInputError(f"`size` must be a number, got {size!r}") from None
     if not np.isfinite(size) or size == 0:
         raise InvalidInputError(f"`size` must be finite and non-zero, got {size!r}")
+    if method not in ("brackets", "optimal"):
+        raise InvalidInputError(f"`method` must be 'brackets' or 'optimal', got {method!r}")
     report = rank_test(system, point, params=params, max_depth=max_depth)
     if not report.bracket_generating:
         raise InvalidInputError(
@@ -238,7 +278,10 @@ def synthesize(
     coeffs = np.linalg.solve(report.values.T, d)
     words = list(report.spanning)
     depths = np.array([word_depth(parse_word(w)) for w in words])
-    if not np.any(np.abs(coeffs[depths == 1]) > 1e-12 * np.abs(coeffs).max()):
+    closed = not np.any(np.abs(coeffs[depths == 1]) > 1e-12 * np.abs(coeffs).max())
+    if method == "optimal":
+        return _optimal_synthesis(system, point, d, size, closed, words, coeffs, params, tol, segments, jit)
+    if closed:
         # no net motion along the fields themselves is asked for: write the direction in brackets of depth >= 2
         # only (their strokes are closed), taking enough of them to span all that such brackets span here
         words, coeffs = _closed_basis(system, point, params, d, report, max_depth) or (words, coeffs)
@@ -367,8 +410,10 @@ def steer(
     params: Mapping[str, float] | None = None,
     progress: bool = False,
     jit: bool = False,
+    method: str = "brackets",
+    segments: int = 12,
 ) -> SteerResult:
-    """Reach ``x_target`` from ``x0`` by repeated synthesis of small strokes.
+    """Reach ``x_target`` from ``x0`` by repeated synthesis of small strokes, or by one optimal stroke.
 
     Each new step synthesizes (with refinement) a stroke moving the state by at
     most ``max_step`` (Euclidean, in the coordinates) straight towards the
@@ -397,6 +442,12 @@ def steer(
         Show a progress bar (tqdm).
     jit : bool, default False
         Natively compiled right-hand side (see :func:`simulate`).
+    method : {"brackets", "optimal"}, default "brackets"
+        ``"brackets"``: the repeated syntheses above. ``"optimal"``: one
+        length-optimal stroke of ``segments`` segments from ``x0`` to the target
+        (:func:`liecontrol.optimal_stroke`); ``steps`` holds it as one synthesis.
+    segments : int, default 12
+        Segments of the optimal stroke.
 
     Raises
     ------
@@ -415,6 +466,10 @@ def steer(
         raise ValidityError(f"the target cannot be reached: {exc}") from None
     if not (np.isfinite(max_step) and max_step > 0):
         raise InvalidInputError(f"`max_step` must be positive, got {max_step!r}")
+    if method not in ("brackets", "optimal"):
+        raise InvalidInputError(f"`method` must be 'brackets' or 'optimal', got {method!r}")
+    if method == "optimal":
+        return _optimal_steer(system, start, goal, params, segments, jit)
     x = start.copy()
     states, steps = [x.copy()], []
     bar = None
@@ -495,3 +550,22 @@ def steer(
         stroke = Stroke.concatenate([s.stroke for s in steps])
     sim = simulate(system, stroke, start, params=params, rtol=1e-12, atol=1e-14, dense=True, jit=jit)
     return SteerResult(stroke, np.array(states).reshape(-1, n), sim.trajectory, sim.times, x, goal, tuple(steps))
+
+
+def _optimal_steer(
+    system: DriftlessSystem, start: np.ndarray, goal: np.ndarray, params: Any, segments: int, jit: bool
+) -> SteerResult:
+    """``steer(method="optimal")``: one length-optimal stroke from ``start`` to ``goal``."""
+    import warnings
+
+    from ._optimal import optimal_stroke
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = optimal_stroke(system, start, goal, segments=segments, params=params, jit=jit)
+    if not res.converged:
+        raise SteeringError(f"no optimal stroke of {segments} segments reaches the target: {res.message}")
+    sim = simulate(system, res.stroke, start, params=params, rtol=1e-12, atol=1e-14, dense=True, jit=jit)
+    step = SynthesisResult(res.stroke, start, goal, res.final, (), np.zeros(0), np.zeros(0), res.error, res.error,
+                           res.iterations, res.converged)
+    return SteerResult(res.stroke, np.array([start, res.final]), sim.trajectory, sim.times, res.final, goal, (step,))
