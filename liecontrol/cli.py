@@ -1,7 +1,8 @@
 """The ``liecontrol`` command.
 
 Subcommands: ``systems``, ``rank``, ``brackets``, ``stroke``, ``synthesize``,
-``steer``, ``sweep``, ``singular-locus``, ``paper``. Bad input (unknown names,
+``steer``, ``sweep``, ``singular-locus``, ``optimize``, ``paper``. An
+``optimize`` result that did not converge is printed and exits with status 1. Bad input (unknown names,
 malformed words or values, states outside a model's validity, files that cannot
 be written) prints one line to stderr and exits with status 2; an internal
 error exits with status 1 and a short message (the traceback only with
@@ -272,6 +273,35 @@ def _build_parser() -> argparse.ArgumentParser:
     _common(lo, formats=("text", "json"))
     lo.add_argument("--vary", action="append", required=True, metavar="NAME=START:STOP[:N]", help="an axis")
     lo.add_argument("--depth", type=int, required=True, help="the depth whose rank drop is located")
+
+    op = sub.add_parser(
+        "optimize",
+        help="an optimal stroke to a target or in a direction (IPOPT)",
+        description="The optimal piecewise-constant stroke from --at to a target (liecontrol.optimal_stroke): "
+                    "--to fixes the coordinates it names and leaves the others free; --direction and --size fix "
+                    "the end state x0 + size*direction. The report says whether it converged; a result that did "
+                    "not converge is printed and the command exits with status 1.",
+    )
+    _common(op, formats=("text", "markdown", "json", "html"))
+    _jit(op)
+    goal = op.add_mutually_exclusive_group(required=True)
+    goal.add_argument("--to", action="append", metavar="y=2.5", help="target coordinates (the others free)")
+    goal.add_argument("--direction", metavar="v1,v2,...", help="tangent vector (n numbers); needs --size")
+    op.add_argument("--size", type=float, help="with --direction: displacement size")
+    op.add_argument("--segments", type=int, default=12, help="number of segments (default 12)")
+    op.add_argument("--cost", choices=["length", "effort", "time", "metric"], default="length",
+                    help="what is minimised (default length; time needs --input-bound; metric the system's input "
+                         "metric, for swimmers the dissipated energy)")
+    op.add_argument("--closed", action="store_true", help="the net input vanishes (the shape returns)")
+    op.add_argument("--bound", action="append", metavar="alpha_m=-0.3:0.3",
+                    help="state bound NAME=LOWER:UPPER along the whole path (repeatable)")
+    op.add_argument("--input-bound", type=float, metavar="B", help="|u_i| <= B for every input")
+    op.add_argument("--margin", type=float, metavar="M", help="every validity condition stays >= M on the path")
+    op.add_argument("--durations", choices=["equal", "free"], default="equal", help="segment durations (default equal)")
+    op.add_argument("--total-time", type=float, metavar="T", help="total time (default: one unit per segment)")
+    op.add_argument("--starts", type=int, default=1, help="number of starts; the best is kept (default 1)")
+    op.add_argument("--substeps", type=int, default=4, help="Runge-Kutta steps per segment in the program (default 4)")
+    op.add_argument("--figures", metavar="DIR", help="also save the report's figures as PNG files in DIR")
 
     pa = sub.add_parser("paper", help="reproduce a paper's figures and claims table")
     pa.add_argument("name", nargs="?", metavar="NAME", help="a registered paper (default: the only one)")
@@ -625,6 +655,90 @@ def _cmd_locus(args: argparse.Namespace) -> None:
     _emit(str(result), args.output)
 
 
+def _bounds(items: Sequence[str] | None, system: Any) -> dict[str, tuple[float, float]] | None:
+    """Parse ``["alpha_m=-0.3:0.3", ...]`` into ``{"alpha_m": (-0.3, 0.3)}``."""
+    if not items:
+        return None
+    out: dict[str, tuple[float, float]] = {}
+    for item in items:
+        key, sep, spec = item.partition("=")
+        key = key.strip()
+        parts = spec.split(":")
+        if not sep or not key or len(parts) != 2 or not all(p.strip() for p in parts):
+            raise _UsageError(f"--bound: expected NAME=LOWER:UPPER, got {item!r}")
+        if key not in system.state_names:
+            raise _UsageError(
+                f"--bound names unknown state variable {key!r}; the state variables are: {', '.join(system.state_names)}"
+            )
+        lo, hi = (float(_number(p.strip(), f"--bound {key}")) for p in parts)
+        if not lo < hi:
+            raise _UsageError(f"--bound {key}: the lower bound must be below the upper one, got {item!r}")
+        if key in out:
+            raise _UsageError(f"--bound: {key!r} is given twice")
+        out[key] = (lo, hi)
+    return out
+
+
+def _cmd_optimize(args: argparse.Namespace) -> int:
+    import warnings
+
+    from ._optimal import optimal_stroke
+
+    system, start = _system_and_point(args)
+    target, direction = None, None
+    if args.to:
+        if args.size is not None:
+            raise _UsageError("--size goes with --direction, not with --to")
+        target = _assignments(args.to, "--to")
+        unknown = [k for k in target if k not in system.state_names]
+        if unknown:
+            raise _UsageError(
+                f"--to names unknown state variable {unknown[0]!r}; the state variables are: "
+                f"{', '.join(system.state_names)}"
+            )
+    else:
+        if args.size is None:
+            raise _UsageError("--direction needs --size")
+        direction = _vector(args.direction, "--direction")
+    if args.cost == "time" and args.input_bound is None:
+        raise _UsageError("--cost time needs --input-bound (without bounds on the inputs no time is minimal)")
+    bounds = _bounds(args.bound, system)
+    if args.figures:
+        folder = Path(args.figures)
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise _UsageError(f"--figures: cannot create {args.figures!r}: {exc.strerror or exc}") from None
+    if args.format == "html" or args.figures:
+        from .report._figures import require_matplotlib
+
+        require_matplotlib()
+    if args.output:
+        _writable(args.output, "-o")
+    with warnings.catch_warnings():  # a result that did not converge is reported below, not warned about
+        warnings.simplefilter("ignore")
+        result = optimal_stroke(
+            system, start, target, direction=direction, size=args.size, segments=args.segments, cost=args.cost,
+            closed=True if args.closed else None, bounds=bounds, input_bounds=args.input_bound, margin=args.margin,
+            durations=args.durations, total_time=args.total_time, starts=args.starts, substeps=args.substeps,
+            jit=args.jit,
+        )
+        from .report import optimal_figures, optimal_report
+
+        text = optimal_report(system, result, fmt=args.format)
+        if args.figures:
+            try:
+                for name, png in optimal_figures(system, result).items():
+                    (folder / f"{name}.png").write_bytes(png)
+            except OSError as exc:
+                raise _UsageError(f"--figures: cannot write to {args.figures!r}: {exc.strerror or exc}") from None
+    _emit(text, args.output)
+    if not result.converged:
+        print(f"liecontrol: error: the optimal stroke did not converge: {result.message}", file=sys.stderr)
+        return 1
+    return 0
+
+
 def _cmd_paper(args: argparse.Namespace) -> None:
     from ._papers import PaperResult, load_paper
 
@@ -652,6 +766,7 @@ _COMMANDS = {
     "steer": _cmd_steer,
     "sweep": _cmd_sweep,
     "singular-locus": _cmd_locus,
+    "optimize": _cmd_optimize,
     "paper": _cmd_paper,
 }
 
@@ -662,8 +777,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     debug = "--debug" in (sys.argv[1:] if argv is None else list(argv))
     try:
         args = parser.parse_args(argv)
-        _COMMANDS[args.command](args)
-        return 0
+        status = _COMMANDS[args.command](args)  # None, or a status (optimize: 1 when not converged)
+        return int(status or 0)
     except (_UsageError, InvalidInputError) as exc:
         if debug:
             raise
