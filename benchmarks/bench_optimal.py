@@ -24,9 +24,11 @@ stroke of 12 segments, cost ``"length"`` (``∫|u| dt``) and ``"effort"``
    the constraints are exact up to the integrator (no finite differences). Cost
    ``Σ (sqrt(|w_k|² + ε²) − ε)`` (length, ``ε`` the optimiser's smoothing) or
    ``Σ |w_k|²`` (effort); equality constraints ``(x(K) − target) / size = 0``
-   and ``Σ w_k = 0``; the same start as ``optimal_stroke`` (synthesize's stroke
-   resampled to 12 pieces of equal length of its input path, mean removed;
-   the start costs are compared); stopped by ``maxiter``. Its end state is
+   and ``Σ w_k = 0`` (the directly actuated coordinates, the shape angles, are
+   left to the closure constraint: imposing them twice would make SLSQP's
+   equality constraints linearly dependent); the same start as
+   ``optimal_stroke`` (synthesize's stroke resampled to 12 pieces of equal
+   length of its input path, mean removed; the start costs are compared); stopped by ``maxiter``. Its end state is
    checked by ``liecontrol.simulate`` (rtol 1e-12).
 
 The ratio column is a method's time over that of ``optimal_stroke`` (virtual
@@ -170,6 +172,12 @@ class Peer:
         aug = ca.vertcat(f, ca.vec(ca.mtimes(A, Phi)), ca.vec(ca.mtimes(A, B) + G))
         self.rhs_aug = ca.Function("peer_rhs_sens", [y, w, p], [ca.cse(aug)])
         self.y0_tail = np.concatenate([np.eye(n).ravel(order="F"), np.zeros(n * m)])
+        # coordinates moved by one input alone (x_i' = u_j: the shape angles of a swimmer) end at x0_i + Σ_k w_jk,
+        # fixed by the closure constraint already: imposing them twice makes SLSQP's equality constraints dependent
+        Gx0 = np.asarray(ca.Function("G", [x, p], [G])(self.x0, self.p))
+        self.actuated = [i for i in range(n) if np.count_nonzero(np.abs(Gx0[i]) > 1e-14) == 1
+                         and np.isclose(np.abs(Gx0[i]).max(), 1.0, rtol=0, atol=1e-14)]
+        self.constrained = [i for i in range(n) if i not in self.actuated]
         self.simulations = 0
         self.rhs_evals = 0
         self._cache: tuple[bytes, np.ndarray, np.ndarray] | None = None
@@ -185,9 +193,8 @@ class Peer:
         blocks = []  # (Φ_k, B_k) of every segment
         for k in range(K):
             wk = W[:, k]
-            fn, p = self.rhs_aug, self.p
-
-            def rhs(_t: float, yv: np.ndarray, wk: np.ndarray = wk) -> np.ndarray:
+            def rhs(_t: float, yv: np.ndarray, wk: np.ndarray = wk, fn: ca.Function = self.rhs_aug,
+                    p: np.ndarray = self.p) -> np.ndarray:
                 return np.asarray(fn(yv, wk, p)).ravel()
 
             sol = solve_ivp(rhs, (0.0, 1.0), np.concatenate([x, self.y0_tail]), method="DOP853",
@@ -226,9 +233,10 @@ class Peer:
             return 2.0 * z
 
         closure = np.kron(np.ones((1, K)), np.eye(m))
+        idx = self.constrained
         cons = [
-            {"type": "eq", "fun": lambda z: (self.end(z)[0] - self.target) / self.scale,
-             "jac": lambda z: self.end(z)[1] / self.scale},
+            {"type": "eq", "fun": lambda z: (self.end(z)[0][idx] - self.target[idx]) / self.scale,
+             "jac": lambda z: self.end(z)[1][idx] / self.scale},
             {"type": "eq", "fun": lambda z: closure @ z, "jac": lambda z: closure},
         ]
         z0 = W0.ravel(order="F")
@@ -361,6 +369,7 @@ def main(argv: Sequence[str] | None = None) -> int:
          "/ optimal_stroke"],
     )
     refs: dict[str, float | None] = {}
+    ref_substeps = REFERENCE_SUBSTEPS if REFERENCE_SUBSTEPS in args.substeps else args.substeps[0]
     for cost in args.costs:
         ref_S = REFERENCE_SUBSTEPS if (cost, REFERENCE_SUBSTEPS) in results else args.substeps[0]
         refs[cost] = results[(cost, ref_S)]["median"]
@@ -394,8 +403,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     table.notes.append(
         f"time: median of {args.repeat} warm call(s) (synthesize: of {max(args.repeat, 3)}); 1st call: builds and "
         "compiles in this process (the program is cached per system); the peer runs once. / optimal_stroke: time "
-        f"over optimal_stroke's ({VM}, warm, substeps {REFERENCE_SUBSTEPS if REFERENCE_SUBSTEPS in args.substeps else args.substeps[0]}, "
-        "same cost; synthesize against the first cost)"
+        f"over optimal_stroke's ({VM}, warm, substeps {ref_substeps}, same cost; synthesize against the first cost)"
     )
     table.notes.append(
         "cost: the minimised cost (length ∫|u|dt, or effort ∫|u|²dt at T = 12); effort·T ≥ length² is scale-free; "
@@ -406,8 +414,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         opt_start = results[(cost, args.substeps[0])]["res"].start_cost
         table.notes.append(
             f"peer ({cost}): SLSQP on vec(W) ({SEGMENTS * system.n_inputs} unknowns), exact constraint Jacobians by "
-            f"forward sensitivities in solve_ivp DOP853 rtol {PEER_RTOL:g}; {o['nfev']} cost and {o['njev']} gradient "
-            f"evaluations, {o['rhs_evals']} right-hand sides; start cost {o['start_cost']:.6g} (optimal_stroke's "
+            f"forward sensitivities in solve_ivp DOP853 rtol {PEER_RTOL:g}; end state imposed on "
+            f"{', '.join(system.state_names[i] for i in peer.constrained)} (the directly actuated "
+            f"{', '.join(system.state_names[i] for i in peer.actuated) or 'none'} follow from Σw = 0); "
+            f"{o['nfev']} cost and {o['njev']} gradient evaluations, {o['rhs_evals']} right-hand sides; start cost {o['start_cost']:.6g} (optimal_stroke's "
             f"start_cost {opt_start:.6g}); net input |Σw| = {o['closure']:.1e}"
         )
     for (cost, S), sc in jit_rows.items():
