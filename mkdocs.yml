@@ -12,6 +12,7 @@ nav:
   - Tutorials:
       - Your own system (the unicycle): tutorial-unicycle.md
       - The Purcell swimmer near a wall: tutorial-swimmer.md
+      - Optimal strokes and gaits of the swimmer: tutorial-optimal.md
       - Writing a swimmer plugin: plugins.md
   - Concepts:
       - Conventions and the rank test: conventions.md
