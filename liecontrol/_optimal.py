@@ -45,7 +45,7 @@ import numpy as np
 
 from ._checks import check_int, check_positive, check_system
 from ._errors import InvalidInputError, SimulationError, ValidityError
-from ._optimal_problem import COSTS, ProblemShape, Transcription, transcription
+from ._optimal_problem import COSTS, ProblemShape, Transcription, state_conditions, transcription
 from ._simulate import simulate
 from ._stroke import Stroke
 from ._optimal_result import OptimalGaitResult, OptimalStrokeResult
@@ -168,7 +168,9 @@ def _resample(stroke: Stroke, K: int) -> np.ndarray:
 
 def _loop(m: int, K: int, radius: float, rng: np.random.Generator, closed: bool, drift: np.ndarray) -> np.ndarray:
     """A random smooth loop in the input space (two random orthonormal directions, random phase and ellipse)."""
-    basis = np.linalg.qr(rng.normal(size=(m, max(2, min(m, 2)))))[0][:, :2] if m > 1 else np.ones((1, 2))
+    basis = np.linalg.qr(rng.normal(size=(m, 2)))[0][:, :2] if m > 1 else np.ones((1, 2))
+    if rng.random() < 0.5:  # either orientation (a QR basis alone would always turn the same way)
+        basis = basis[:, ::-1]
     t = np.linspace(0.0, 2.0 * np.pi, K + 1) + rng.uniform(0, 2 * np.pi)
     a, b = radius * rng.uniform(0.5, 1.5, size=2)
     path = np.outer(basis[:, 0], a * (np.cos(t) - np.cos(t[0]))) + np.outer(basis[:, 1], b * (np.sin(t) - np.sin(t[0])))
@@ -247,7 +249,7 @@ def optimal_stroke(
         Model parameters.
     substeps : int, optional
         Runge–Kutta steps per segment inside the program; default: enough that one step moves the inputs by at
-        most about 0.5 (from the start strokes), between 1 and 16.
+        most about 0.5 (from the start strokes), between 1 and 8.
     tol : float, default 1e-9
         Relative accuracy of the end state after re-simulation (Newton polish).
     seed : int, default 0
@@ -331,6 +333,10 @@ def _run_stroke(system: DriftlessSystem, attempt: _Spec, spec: _Spec, initial: l
                         attempt.lower, attempt.upper,
                         attempt.ubounds if attempt.ubounds is not None else np.zeros(system.n_inputs), 0.0,
                         np.zeros(system.dimension))
+    if attempt.shape.cost in ("length", "metric"):
+        # the effort at equal durations is smooth and has isolated minima; its optimum (a constant-speed path)
+        # starts the length or metric program close to its optimum
+        initial = [_effort_first(system, attempt, W0) for W0 in initial]
     outcomes = [_solve_from(prob, attempt, W0, P) for W0 in initial]
     costs = tuple(o[2] for o in outcomes)
     ok = [i for i, o in enumerate(outcomes) if o[3]["success"] and np.isfinite(o[2])]
@@ -347,10 +353,31 @@ def _run_stroke(system: DriftlessSystem, attempt: _Spec, spec: _Spec, initial: l
     }
 
 
+def _effort_first(system: DriftlessSystem, attempt: _Spec, W0: np.ndarray) -> np.ndarray:
+    """The effort-optimal segment displacements from ``W0`` (``W0`` itself when that program fails)."""
+    shape = dataclasses.replace(attempt.shape, cost="effort", durations="equal")
+    prob = transcription(system, shape)
+    P = prob.parameters(attempt.x0, np.nan_to_num(attempt.target), attempt.pvec, attempt.total_time, attempt.margin,
+                        attempt.lower, attempt.upper,
+                        attempt.ubounds if attempt.ubounds is not None else np.zeros(system.n_inputs), 0.0,
+                        np.zeros(system.dimension))
+    z, _, _, stats = _solve_from(prob, dataclasses.replace(attempt, shape=shape, cost_name="effort"), W0, P)
+    W, _, _ = prob.split(z)
+    return W if stats.get("success") and np.all(np.isfinite(W)) else W0
+
+
+def _oriented(prob: Transcription, W0: np.ndarray, spec: _Spec, P: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """A closed start run backwards when it moves against ``d`` (a loop traversed the other way moves the
+    other way, to leading order)."""
+    z0 = prob.initial(W0, _taus0(spec, W0), P)
+    _, X, _ = prob.split(z0)
+    return -W0[:, ::-1] if float(d @ (X[:, -1] - spec.x0)) < 0 else W0
+
+
 def _auto_substeps(initial: list[np.ndarray]) -> int:
-    """Runge–Kutta steps per segment: a step moves the inputs by at most about 0.5 (between 1 and 16 steps)."""
+    """Runge–Kutta steps per segment: a step moves the inputs by at most about 0.5 (between 1 and 8 steps)."""
     largest = max((float(np.linalg.norm(W, axis=0).max()) for W in initial if W.size), default=0.0)
-    return int(np.clip(math.ceil(largest / 0.5), 1, 16))
+    return int(np.clip(math.ceil(largest / 0.5), 1, 8))
 
 
 def _with_substeps(spec: _Spec, substeps: int) -> _Spec:
@@ -427,6 +454,7 @@ def optimal_gait(
         _loop(system.n_inputs, spec.shape.segments, radius, rng, True, np.zeros(system.n_inputs))
         for _ in range(max(spec.starts - (start is not None), 0))
     ]
+    initial = [_oriented(prob, W0, spec, P, d) for W0 in initial]
     outcomes = [_solve_from(prob, spec, W0, P) for W0 in initial]
     ok = [i for i, o in enumerate(outcomes) if o[3]["success"]]
     moved = []
@@ -524,13 +552,15 @@ class _Spec:
                 raise InvalidInputError(
                     f"`x0` violates `bounds[{system.state_names[i]!r}]`: {start[i]:.6g} is not in [{lo[j]:.6g}, {hi[j]:.6g}]"
                 )
-        has_validity = bool(system.validity_conditions)
+        has_validity = bool(state_conditions(system))
         if margin is None:
             mg = 0.0
         else:
             mg = check_positive(margin, "margin", allow_zero=True)
             if not has_validity:
-                raise InvalidInputError(f"`margin` needs validity conditions, and {system.name!r} declares none")
+                raise InvalidInputError(
+                    f"`margin` needs validity conditions that depend on the state, and {system.name!r} declares none"
+                )
         shape = ProblemShape(
             segments=K, substeps=S, cost=cost, durations=durations, fixed=tuple(fixed), closed=bool(closed),
             bounded=idx, validity=has_validity, input_bounded=ub is not None, objective=objective, jit=bool(jit),
@@ -559,6 +589,8 @@ def _initial_strokes(system: DriftlessSystem, spec: _Spec, start: Stroke | None)
         out.append(_loop(m, K, radius, rng, spec.shape.closed, drift))
     if spec.shape.closed:
         out = [W - W.mean(axis=1, keepdims=True) for W in out]
+    if spec.shape.bounded:
+        out = [_inside_bounds(system, spec, W) for W in out]
     return out
 
 
@@ -577,20 +609,42 @@ def _synthesized(system: DriftlessSystem, spec: _Spec) -> np.ndarray | None:
     return _resample(res.stroke, spec.shape.segments)
 
 
+def _actuated(system: DriftlessSystem, spec: _Spec) -> dict[int, int]:
+    """Directly actuated coordinates at ``x0``: state index ``i`` -> input ``j`` with ``x_i' = u_j`` (e.g. joint angles)."""
+    out: dict[int, int] = {}
+    try:
+        G = np.atleast_2d(system.evaluate(list(system.field_names), spec.x0, spec.params))  # (m, n)
+    except Exception:  # noqa: BLE001 - no such coordinates then
+        return out
+    for j in range(system.n_inputs):
+        for i in np.flatnonzero(np.abs(G[j] - 1.0) < 1e-12):
+            if np.all(np.abs(np.delete(G[:, i], j)) < 1e-12):
+                out[int(i)] = j
+    return out
+
+
 def _actuated_drift(system: DriftlessSystem, spec: _Spec) -> np.ndarray:
     """Net input that a random start should carry: the target's change of directly actuated coordinates."""
     drift = np.zeros(system.n_inputs)
-    pt = spec.x0
-    try:
-        G = np.atleast_2d(system.evaluate(list(system.field_names), pt, spec.params))  # (m, n)
-    except Exception:  # noqa: BLE001
-        return drift
-    for j in range(system.n_inputs):
-        hits = np.flatnonzero(np.abs(G[j] - 1.0) < 1e-12)
-        for i in hits:
-            if np.all(np.abs(np.delete(G[:, i], j)) < 1e-12) and spec.shape.fixed[i] and np.isfinite(spec.target[i]):
-                drift[j] = spec.target[i] - pt[i]
+    for i, j in _actuated(system, spec).items():
+        if spec.shape.fixed[i] and np.isfinite(spec.target[i]):
+            drift[j] = spec.target[i] - spec.x0[i]
     return drift
+
+
+def _inside_bounds(system: DriftlessSystem, spec: _Spec, W: np.ndarray) -> np.ndarray:
+    """A start whose bounded, directly actuated coordinates stay inside their bounds (the input path clipped)."""
+    actuated = _actuated(system, spec)
+    pairs = [(j, actuated[i], lo, hi) for j, (i, lo, hi) in
+             enumerate(zip(spec.shape.bounded, spec.lower, spec.upper)) if i in actuated]
+    if not pairs:
+        return W
+    path = np.hstack([np.zeros((W.shape[0], 1)), np.cumsum(W, axis=1)])
+    for j, col, lo, hi in pairs:
+        x = spec.x0[spec.shape.bounded[j]]
+        inner = 0.05 * (hi - lo)  # a little inside: an interior start for IPOPT
+        path[col] = np.clip(path[col], lo + inner - x, hi - inner - x)
+    return np.diff(path, axis=1)
 
 
 def _taus0(spec: _Spec, W0: np.ndarray) -> np.ndarray:
@@ -658,6 +712,8 @@ def _polish(system: DriftlessSystem, prob: Transcription, spec: _Spec, W: np.nda
     msg = ""
     final = np.full(system.dimension, np.nan)
     error = math.inf
+    if not np.all(np.isfinite(W)):
+        return W, 0, final, math.inf, "the program returned no finite solution"
     for steps in range(_POLISH_ITER + 1):
         stroke = Stroke(taus, W.T, system.field_names)
         try:
@@ -683,7 +739,13 @@ def _polish(system: DriftlessSystem, prob: Transcription, spec: _Spec, W: np.nda
             rows.append(C)
             rhs.append(-C @ W.ravel(order="F"))
         A = np.vstack(rows)
-        delta = np.linalg.lstsq(A, np.concatenate(rhs), rcond=None)[0]
+        b = np.concatenate(rhs)
+        if not (np.all(np.isfinite(A)) and np.all(np.isfinite(b))):
+            return W, steps, final, error, "the polish met a non-finite Jacobian (the path leaves the model's domain)"
+        try:
+            delta = np.linalg.lstsq(A, b, rcond=None)[0]
+        except np.linalg.LinAlgError as exc:
+            return W, steps, final, error, f"the polish failed ({exc})"
         W = W + delta.reshape(m, K, order="F")
     if error > spec.tol:
         msg = f"the re-simulated end state misses the target by {error:.2e} (relative) > tol = {spec.tol:g}"
@@ -728,24 +790,32 @@ def _path_margins(system: DriftlessSystem, spec: _Spec, stroke: Stroke) -> tuple
             j = int(np.argmin(slack.min(axis=0)))
             msgs.append(f"the bound of {system.state_names[idx[j]]!r} is violated by {-slack.min():.3g} on the path")
     if spec.shape.validity:
-        values = _validity_values(system, path, spec.params)
+        values, names = _validity_values(system, path, spec.params)
         margins["validity"] = float(values.min() - spec.margin)
         if values.min() < spec.margin - tol * max(1.0, abs(spec.margin)):
-            msgs.append(f"the validity margin {spec.margin:g} is violated on the path (smallest value {values.min():.6g})")
+            worst = names[int(np.argmin(values.min(axis=1)))]
+            msgs.append(f"the validity condition {worst!r} falls below the margin {spec.margin:g} on the path "
+                        f"(smallest value {values.min():.6g})")
     return margins, "; ".join(msgs)
 
 
-def _validity_values(system: DriftlessSystem, path: np.ndarray, params: Any) -> np.ndarray:
+def _validity_values(system: DriftlessSystem, path: np.ndarray, params: Any) -> tuple[np.ndarray, list[str]]:
+    """The state-dependent validity conditions along ``path`` ``(M, n)``: values ``(rows, M)`` and each row's name."""
     import casadi as ca
 
     cache = system.evaluator.memo("optimal_validity", dict)
-    fn = cache.get("fn")
-    if fn is None:
-        conds = [ca.vec(e) for e in system.validity_expressions.values()]
-        fn = cache["fn"] = ca.Function("validity", [system.state, system.params], [ca.vertcat(*conds)])
+    if "fn" not in cache:
+        names, cols = [], []
+        for name, expr in system.validity_expressions.items():
+            col = ca.vec(expr)
+            if ca.depends_on(col, system.state):
+                names += [name] * col.numel()
+                cols.append(col)
+        cache["names"] = names
+        cache["fn"] = ca.Function("validity", [system.state, system.params], [ca.vertcat(*cols)])
     pmat, _ = system.param_matrix(params)
-    out = fn.map(path.shape[0])(path.T, np.repeat(pmat, path.shape[0], axis=1))
-    return np.asarray(out)
+    out = cache["fn"].map(path.shape[0])(path.T, np.repeat(pmat, path.shape[0], axis=1))
+    return np.asarray(out), cache["names"]
 
 
 def _cost_of(prob: Transcription, spec: _Spec, stroke: Stroke, W: np.ndarray, tv: np.ndarray, P: np.ndarray) -> float:

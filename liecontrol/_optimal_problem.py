@@ -39,7 +39,7 @@ from ._quiet import quiet_native_stderr
 from ._system import DriftlessSystem
 from ._threads import SYMBOLIC_LOCK, casadi_name
 
-__all__ = ["COSTS", "ProblemShape", "Transcription", "transcription", "SMOOTHING"]
+__all__ = ["COSTS", "ProblemShape", "Transcription", "transcription", "state_conditions", "SMOOTHING"]
 
 COSTS = ("length", "effort", "time", "metric")
 """The named costs; a callable ``cost(x, u) -> SX`` (a running cost density) is the fifth kind."""
@@ -223,7 +223,7 @@ class Transcription:
         for j, i in enumerate(shape.bounded):  # state bounds at every node
             add(nodes[i, :], ca.repmat(lb[j], nodes.shape[1], 1), ca.repmat(ub[j], nodes.shape[1], 1))
         if shape.validity:
-            conds = [ca.vec(e) for e in system.validity_expressions.values()]
+            conds = state_conditions(system)
             vfun = ca.Function("validity", [system.state, system.params], [ca.vertcat(*conds)])
             nn = nodes.shape[1]
             values = vfun.map(nn)(nodes, ca.repmat(pm, 1, nn))
@@ -252,7 +252,8 @@ class Transcription:
             "print_time": False,
             "ipopt.tol": 1e-10,
             "ipopt.acceptable_tol": 1e-7,
-            "ipopt.max_iter": 500,
+            "ipopt.max_iter": 300,
+            "ipopt.bound_relax_factor": 0.0,  # bounds and margins hold exactly at the solution, not to 1e-8
             "error_on_fail": False,
         }
         if self.native:
@@ -395,6 +396,17 @@ class Transcription:
         W = z[: m * K].reshape(m, K, order="F")
         X = z[m * K : (m + n) * K].reshape(n, K, order="F")
         return W, X, z[(m + n) * K :]
+
+
+def state_conditions(system: DriftlessSystem) -> list[ca.SX]:
+    """The validity conditions that depend on the state (columns); constant ones (e.g. positive parameters) are
+    checked once at the start and take no margin."""
+    out = []
+    for expr in system.validity_expressions.values():
+        col = ca.vec(expr)
+        if ca.depends_on(col, system.state):
+            out.append(col)
+    return out
 
 
 def _depends_on_known(s: ca.SX, *known: ca.SX) -> bool:

@@ -137,12 +137,6 @@ def test_heisenberg_gait_many_segments_from_an_oriented_start(heis, budget):
     assert res.displacement == pytest.approx(2 * budget**2 / (4 * 16 * math.tan(math.pi / 16)), rel=1e-6)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "optimal_gait's random starts (_loop) are always clockwise for two inputs: the basis comes from a Householder "
-    "QR of a 2x2 matrix, whose Q has det = -1, so every start moves z the wrong way (z = -0.015, -0.012, -0.008, "
-    "-0.009 for seeds 0..3); IPOPT must turn the loop inside out through strokes with vanishing segments, where the "
-    "length is not differentiable, and with 12-16 segments it often ends at Maximum_Iterations_Exceeded "
-    "(K=16, budget 0.5: displacement 4.6x the isoperimetric bound with the cost 1.69 over the budget)"))
 @pytest.mark.parametrize("budget", [0.25, 0.5])
 def test_heisenberg_gait_many_segments_default_start(heis, budget):
     """16 segments, default (random) start: the isoperimetric dual ``2L²/(4K tan(π/K))``."""
@@ -327,14 +321,6 @@ def test_never_worse_than_synthesize_on_heisenberg(heis):
 
 
 # ====================================================================== 3. bounds and margins
-RELAX = (
-    "IPOPT relaxes every bound by its default bound_relax_factor = 1e-8, so an active state bound or validity margin "
-    "ends violated by ~1e-8 (measured 9.99e-9 on x for the box, 9.985e-9 on the strip margin) while the dense-path "
-    "check allows 1e-9: every optimum with an active bound is reported converged=False; fix: "
-    "'ipopt.bound_relax_factor': 0 (or impose the bounds shrunk by the check's tolerance) in _optimal_problem")
-
-
-@pytest.mark.xfail(strict=True, reason=RELAX)
 def test_active_state_bounds_hold_on_the_dense_path(heis):
     """Bounds |x|, |y| ≤ 0.12 exclude the 16-gon (diameter 0.256): the path hugs the box, stays in it to 1e-9 on the
     dense re-simulated path, and costs more than the unconstrained K-gon."""
@@ -345,24 +331,6 @@ def test_active_state_bounds_hold_on_the_dense_path(heis):
     assert res.converged, res.message
     path = simulate(heis, res.stroke, [0, 0, 0], dense=64, rtol=1e-12, atol=1e-14).trajectory
     assert np.abs(path[:, :2]).max() <= box + 1e-9
-
-
-def test_active_state_bounds_are_honest(heis):
-    """Today's outcome with active bounds: the dense re-simulated path stays within 2e-8 of the box (IPOPT's relaxed
-    bounds), the cost exceeds the K-gon's, and the violation is reported (message naming 'x', UserWarning), not
-    hidden."""
-    box = 0.12
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        res = optimal_stroke(heis, [0, 0, 0], [0, 0, 0.1], segments=16, bounds={"x": (-box, box), "y": (-box, box)})
-    path = simulate(heis, res.stroke, [0, 0, 0], dense=64, rtol=1e-12, atol=1e-14).trajectory
-    assert np.abs(path[:, :2]).max() <= box + 2e-8
-    assert res.margins["bounds"] > -2e-8
-    assert res.cost > kgon_length(16, 0.05) * (1 + 1e-3)
-    assert res.error <= 1e-9
-    if not res.converged:
-        assert "bound of 'x'" in res.message or "bound of 'y'" in res.message
-        assert any("did not converge" in str(w.message) for w in caught)
 
 
 def test_inactive_state_bounds_leave_the_optimum(heis):
@@ -392,7 +360,6 @@ def strip_system(width: float = 0.5) -> DriftlessSystem:
                            name="strip", validity={"strip": ca.vertcat(width - x, width + x)})
 
 
-@pytest.mark.xfail(strict=True, reason=RELAX)
 def test_validity_margin_holds_along_the_path():
     """Validity ``0.5 ∓ x > margin`` with margin 0.4 keeps |x| ≤ 0.1 < the 8-gon's diameter (active) on the dense
     re-simulated path, to 1e-9."""
@@ -439,14 +406,6 @@ def test_end_state_is_reached_after_resimulation(uni, target, K):
     np.testing.assert_allclose(res.final, end, atol=1e-11)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "cost='length' stalls (IPOPT Maximum_Iterations_Exceeded, 500 iterations) on the unicycle: target "
-    "(-0.2, 0.05, -0.4) with 8 or 12 segments (4 and 6 converge, length 0.45655/0.45634), and {'x': 0.2} with "
-    "4-12 segments (cost 5.8-25 for an optimum of 0.2, a straight drive). The length is invariant under "
-    "re-splitting a segment, so its minima are not isolated and include strokes with vanishing segments, where "
-    "sqrt(|w|^2 + 1e-18) has curvature ~1e9; fix: add a tiny effort term (e.g. 1e-6 Σ|w_k|^2/τ_k, then remove "
-    "it in a second solve) or a smoothing scaled to the stroke, or fall back to the effort optimum as a start "
-    "(effort solves {'x': 0.2} at once)"))
 @pytest.mark.parametrize("target, K", [({"x": 0.2}, 4), ([-0.2, 0.05, -0.4], 8)], ids=["mapping", "array"])
 def test_length_on_the_unicycle_converges(uni, target, K):
     """The length optimum exists (straight drive of length 0.2 for {'x': 0.2}) and IPOPT should reach it."""
@@ -566,7 +525,7 @@ def test_results_serialise_and_summarise(heis):
 
 def test_compiled_program_is_reused():
     """A second call with other numbers (target, size, total time) reuses the compiled program: the cache
-    ``evaluator.memo("optimal_transcriptions")`` does not grow; another structure adds one entry."""
+    ``evaluator.memo("optimal_transcriptions")`` does not grow; another structure adds its programs."""
     sysm = HEISENBERG.build()
     optimal_stroke(sysm, [0, 0, 0], [0, 0, 0.1], segments=8)
     cache = sysm.evaluator.memo("optimal_transcriptions", OrderedDict)
@@ -580,7 +539,7 @@ def test_compiled_program_is_reused():
     assert r2.cost == pytest.approx(kgon_length(8, 0.1), rel=1e-6)
     assert len(cache) == before and all(any(e is v for v in cache.values()) for e in entries)
     optimal_stroke(sysm, [0, 0, 0], [0, 0, 0.1], segments=9)
-    assert len(cache) == before + 1
+    assert len(cache) == before + 2  # the length program of 9 segments and the effort program that starts it
 
 
 def test_non_convergence_warns_and_is_not_silent(heis):

@@ -96,12 +96,6 @@ def test_small_margin_holds_along_the_path(swimmer, x0):
     assert values.min() >= 0.005 - 1e-9
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "`margin` applies to every validity condition, including 'positive_parameters' (the thickness r = 0.01, a "
-    "constant), so any margin above 0.01 is infeasible even 2 body lengths from the wall (clearance 1.995): IPOPT "
-    "reports Infeasible_Problem_Detected and the message says 'smallest value 0.01' without naming the condition; "
-    "fix: impose the margin on state-dependent conditions only (or accept margin={'wall_clearance': 0.5}) and name "
-    "the violated condition in the message"))
 def test_wall_clearance_margin_far_from_the_wall(swimmer, x0):
     """A clearance margin of 0.5 is inactive at y = 2 (clearance 1.995): the result converges."""
     with warnings.catch_warnings():
@@ -128,11 +122,6 @@ def test_metric_cost_is_the_dissipated_energy(swimmer, x0, metric_and_length):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason=(
-    "cost='metric' from the synthesized start ends (converged=True) at a local minimum with dissipated energy "
-    "0.2756-0.2956 (6 segments, T = 6, x by 1e-2 at y = 2) while the length-optimal stroke with the same total time "
-    "dissipates 0.1535; fix: start the metric (and callable) solves also from the length- or effort-optimal "
-    "stroke (cheap, same target) and keep the best, or default starts > 1 for these costs"))
 def test_metric_optimum_beats_the_length_optimum(swimmer, x0, metric_and_length):
     """The metric optimum dissipates no more than the length-optimal stroke of the same total time."""
     res, length = metric_and_length
