@@ -152,6 +152,10 @@ def resample(stroke: lc.Stroke, K: int) -> np.ndarray:
     return np.diff(pts, axis=0).T
 
 
+class _OutOfTime(Exception):
+    """Raised inside the peer's simulations once its time budget is spent."""
+
+
 class Peer:
     """Single shooting in the segment displacements, solve_ivp DOP853 with forward sensitivities, SLSQP."""
 
@@ -180,6 +184,7 @@ class Peer:
         self.constrained = [i for i in range(n) if i not in self.actuated]
         self.simulations = 0
         self.rhs_evals = 0
+        self.deadline = np.inf
         self._cache: tuple[bytes, np.ndarray, np.ndarray] | None = None
 
     def end(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -187,6 +192,8 @@ class Peer:
         key = np.asarray(z, dtype=float).tobytes()
         if self._cache is not None and self._cache[0] == key:
             return self._cache[1], self._cache[2]
+        if time.perf_counter() > self.deadline:
+            raise _OutOfTime
         n, m, K = self.n, self.m, self.K
         W = np.asarray(z, dtype=float).reshape(m, K, order="F")
         x = self.x0.copy()
@@ -195,6 +202,8 @@ class Peer:
             wk = W[:, k]
             def rhs(_t: float, yv: np.ndarray, wk: np.ndarray = wk, fn: ca.Function = self.rhs_aug,
                     p: np.ndarray = self.p) -> np.ndarray:
+                if time.perf_counter() > self.deadline:  # a wild step may make one integration very long
+                    raise _OutOfTime
                 return np.asarray(fn(yv, wk, p)).ravel()
 
             sol = solve_ivp(rhs, (0.0, 1.0), np.concatenate([x, self.y0_tail]), method="DOP853",
@@ -215,8 +224,11 @@ class Peer:
         self._cache = (key, x, J)
         return x, J
 
-    def solve(self, W0: np.ndarray, cost: str, maxiter: int) -> dict[str, Any]:
-        """SLSQP from ``W0``; the stroke reached, its cost, the solver's message and counts."""
+    def solve(self, W0: np.ndarray, cost: str, maxiter: int, budget: float = np.inf) -> dict[str, Any]:
+        """SLSQP from ``W0``; the stroke reached, its cost, the solver's message and counts.
+
+        Stopped after ``maxiter`` iterations or ``budget`` seconds (then the last iterate is returned).
+        """
         m, K = self.m, self.K
         eps = SMOOTHING
 
@@ -242,17 +254,31 @@ class Peer:
         z0 = W0.ravel(order="F")
         self.simulations = self.rhs_evals = 0
         self._cache = None
+        self.deadline = time.perf_counter() + budget
+        last = {"z": z0, "nit": 0, "nfev": 0}
+
+        def counted(z: np.ndarray) -> float:
+            last["nfev"] += 1
+            return f(z)
+
+        def callback(z: np.ndarray) -> None:
+            last["z"], last["nit"] = np.array(z), last["nit"] + 1
+
         t0 = time.perf_counter()
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            sol = minimize(f, z0, jac=grad, constraints=cons, method="SLSQP",
-                           options={"maxiter": maxiter, "ftol": 1e-12})
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                sol = minimize(counted, z0, jac=grad, constraints=cons, method="SLSQP", callback=callback,
+                               options={"maxiter": maxiter, "ftol": 1e-12})
+            z, ok, msg, nit, nfev = sol.x, bool(sol.success), str(sol.message), int(sol.nit), int(sol.nfev)
+            njev = int(getattr(sol, "njev", 0) or 0)
+        except _OutOfTime:
+            z, ok, nit, nfev, njev = last["z"], False, last["nit"], last["nfev"], last["nit"]
+            msg = f"time budget {budget:g} s reached"
         elapsed = time.perf_counter() - t0
-        W = sol.x.reshape(m, K, order="F")
-        return {"time": elapsed, "W": W, "cost": f(sol.x), "start_cost": f(z0), "success": bool(sol.success),
-                "message": str(sol.message), "nit": int(sol.nit), "nfev": int(sol.nfev),
-                "njev": int(getattr(sol, "njev", 0) or 0), "simulations": self.simulations,
-                "rhs_evals": self.rhs_evals}
+        W = z.reshape(m, K, order="F")
+        return {"time": elapsed, "W": W, "cost": f(z), "start_cost": f(z0), "success": ok, "message": msg,
+                "nit": nit, "nfev": nfev, "njev": njev, "simulations": self.simulations, "rhs_evals": self.rhs_evals}
 
 
 def check_peer(system: lc.DriftlessSystem, x0: np.ndarray, target: np.ndarray, W: np.ndarray) -> tuple[float, float]:
@@ -275,6 +301,8 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
     parser.add_argument("--costs", default=None, help="comma-separated costs (default length,effort; --quick: length)")
     parser.add_argument("--maxiter", type=int, default=None,
                         help="SLSQP iterations of the peer (default 200; --quick: 5; 0: skip the peer)")
+    parser.add_argument("--peer-budget", type=float, default=None,
+                        help="seconds for each SLSQP run of the peer (default 120; --quick: 20)")
     parser.add_argument("--jit-budget", type=float, default=None,
                         help="seconds for the jit=True process (build, compile, calls; default 600; --quick: 60)")
     parser.add_argument("--no-jit", action="store_true", help="no native (jit) rows, virtual machine only")
@@ -284,6 +312,7 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
     args.substeps = [int(v) for v in (args.substeps or ("2" if q else "2,4")).split(",")]
     args.costs = [v.strip() for v in (args.costs or ("length" if q else "length,effort")).split(",")]
     args.maxiter = args.maxiter if args.maxiter is not None else (5 if q else 200)
+    args.peer_budget = args.peer_budget if args.peer_budget is not None else (20.0 if q else 120.0)
     args.jit_budget = args.jit_budget if args.jit_budget is not None else (60.0 if q else 600.0)
     if args.repeat < 1 or args.maxiter < 0 or not args.substeps or min(args.substeps) < 1:
         parser.error("--repeat >= 1, --maxiter >= 0, --substeps positive integers")
@@ -309,7 +338,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     has_jit = C.supports(lc.optimal_stroke, "jit") and compiler is not None and not args.no_jit
     print(f"settings: x0 = {X0} (else the default point) | direction {DIRECTION} | size {SIZE:g} | "
           f"{SEGMENTS} segments, closed | tol {TOL:g} | substeps {args.substeps} | costs {args.costs} | "
-          f"repeat {args.repeat} | SLSQP maxiter {args.maxiter} | jit: "
+          f"repeat {args.repeat} | SLSQP maxiter {args.maxiter}, budget {args.peer_budget:g} s | jit: "
           f"{f'budget {args.jit_budget:g} s' if has_jit else 'off'}")
     print(flush=True)
     system, x0, direction = problem()
@@ -356,8 +385,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         W0 = W0 - W0.mean(axis=1, keepdims=True)
         peer = Peer(system, x0, target, SEGMENTS)
         for cost in args.costs:
-            print(f"[SciPy SLSQP] cost {cost}, maxiter {args.maxiter} ...", flush=True)
-            out = peer.solve(W0, cost, args.maxiter)
+            print(f"[SciPy SLSQP] cost {cost}, maxiter {args.maxiter}, budget {args.peer_budget:g} s ...", flush=True)
+            out = peer.solve(W0, cost, args.maxiter, args.peer_budget)
             out["error"], out["closure"] = check_peer(system, x0, target, out["W"])
             peer_out[cost] = out
 
