@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from ._bases import hall_basis
-from ._errors import InvalidInputError, LieControlError
+from ._errors import InvalidInputError, LieControlError, OptionalDependencyError
 from ._rank import rank_test
 from ._registry import available_systems, load_system
 from ._stroke import Stroke, commutator_stroke
@@ -709,10 +709,12 @@ def _cmd_optimize(args: argparse.Namespace) -> int:
             folder.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
             raise _UsageError(f"--figures: cannot create {args.figures!r}: {exc.strerror or exc}") from None
-    if args.format == "html" or args.figures:
-        from .report._figures import require_matplotlib
-
-        require_matplotlib()
+    if args.format == "html" or args.figures:  # fail before the optimisation
+        try:
+            import matplotlib  # noqa: F401
+        except ImportError:
+            raise OptionalDependencyError("--format html and --figures draw figures with matplotlib, which is not "
+                                          "installed", extra="plots") from None
     if args.output:
         _writable(args.output, "-o")
     with warnings.catch_warnings():  # a result that did not converge is reported below, not warned about

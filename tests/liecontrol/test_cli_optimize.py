@@ -122,3 +122,13 @@ def test_purcell_wall(tmp_path):
     assert proc.returncode == 0 and proc.stderr == ""
     assert "wall at y = 0" in proc.stdout and "converged       yes" in proc.stdout
     assert sorted(p.name for p in tmp_path.iterdir()) == ["controls.png", "history.png", "plane.png", "shape.png"]
+
+
+def test_html_without_matplotlib_exits_2(capsys, monkeypatch):
+    import sys as _sys
+
+    for mod in [m for m in _sys.modules if m == "matplotlib" or m.startswith("matplotlib.")]:
+        monkeypatch.delitem(_sys.modules, mod)
+    monkeypatch.setitem(_sys.modules, "matplotlib", None)
+    code, out, err = run(capsys, *HEIS, "--to", "z=0.1", "--format", "html")
+    assert code == 2 and out == "" and "liecontrol[plots]" in err
