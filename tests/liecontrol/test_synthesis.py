@@ -124,3 +124,35 @@ def test_steer_near_the_wall_shortens_steps(swimmer):
     # at y = 0.3 a full-size first step would bend a link into the wall; shorter steps get there
     res = steer(swimmer, {"y": 0.3}, swimmer.point({"y": 0.3, "x": 0.02}))
     assert res.error < 1e-8
+
+
+def test_optimal_method_is_never_longer_than_the_brackets():
+    """``synthesize(method="optimal")`` returns the length-optimal 12-segment stroke: it reaches the same target to
+    1e-9 and its length ∫|u| dt is at most that of the commutator stroke (the optimiser starts from it). On the
+    Heisenberg system a pure z move is the regular 12-gon (polygonal isoperimetric inequality)."""
+    import math
+
+    from liecontrol.catalog import HEISENBERG
+
+    h = HEISENBERG.build()
+    brackets = lc.synthesize(h, np.zeros(3), np.array([0.0, 0.0, 1.0]), 0.1)
+    optimal = lc.synthesize(h, np.zeros(3), np.array([0.0, 0.0, 1.0]), 0.1, method="optimal")
+    assert optimal.converged and optimal.error_after <= 1e-9
+    assert optimal.closed and optimal.n_segments == 12
+    length = lambda s: float(s.durations @ np.linalg.norm(s.controls, axis=1))  # noqa: E731
+    assert length(optimal.stroke) <= length(brackets.stroke)
+    assert length(optimal.stroke) == pytest.approx(math.sqrt(4 * 12 * math.tan(math.pi / 12) * 0.05), rel=1e-6)
+    with pytest.raises(lc.InvalidInputError, match="`method`"):
+        lc.synthesize(h, np.zeros(3), np.array([0.0, 0.0, 1.0]), 0.1, method="fast")
+
+
+def test_optimal_steering_is_one_stroke():
+    """``steer(method="optimal")``: one optimal stroke to the target (states: start and end), reached to 1e-9."""
+    from liecontrol.catalog import HEISENBERG
+
+    h = HEISENBERG.build()
+    goal = np.array([0.2, -0.1, 0.05])
+    res = lc.steer(h, np.zeros(3), goal, method="optimal", segments=8)
+    assert res.error <= 1e-9 * max(1.0, float(np.linalg.norm(goal)))
+    assert res.states.shape == (2, 3) and len(res.steps) == 1 and res.stroke.n_segments == 8
+    np.testing.assert_allclose(res.trajectory[-1], res.final, atol=1e-9)
