@@ -471,8 +471,9 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     # the goal
     main_cost = "length" if "length" in args.costs else args.costs[0]
-    peer_ratio = {"SciPy SLSQP + solve_ivp": (refs[main_cost] / peer_out[main_cost]["time"])
-                  if main_cost in peer_out else None}
+    peer_label = "SciPy SLSQP + solve_ivp" + ("" if peer_out.get(main_cost, {}).get("success") else
+                                             " (not converged: stopped)")
+    peer_ratio = {peer_label: (refs[main_cost] / peer_out[main_cost]["time"]) if main_cost in peer_out else None}
     ref_S = REFERENCE_SUBSTEPS if (main_cost, REFERENCE_SUBSTEPS) in results else args.substeps[0]
     others = ", ".join(f"substeps {S}: {C.fmt_time(results[(main_cost, S)]['median'])}"
                        for S in args.substeps if S != ref_S)
@@ -493,7 +494,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         jit_note = f"warm, substeps {jit_S}" + ("; NOT compiled natively" if sc.value.get("native") is False else "")
     C.record_target(C.Target(
         f"optimal_stroke {SEGMENTS}-segment closed {SIZE:g} move, {main_cost} ({NATIVE})", jit_time, GOAL_JIT,
-        peers={"SciPy SLSQP + solve_ivp": jit_time / peer_out[main_cost]["time"]}
+        peers={peer_label: jit_time / peer_out[main_cost]["time"]}
         if jit_time is not None and main_cost in peer_out else {},
         note=jit_note,
     ))
