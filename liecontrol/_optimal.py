@@ -493,6 +493,7 @@ def optimal_gait(
         margins=margins,
         solve_time=time.perf_counter() - t_start,
         history=_history(stats),
+        x0=spec.x0,
     )
     if not result.converged:
         warnings.warn(f"optimal_gait did not converge: {result.message}", UserWarning, stacklevel=2)

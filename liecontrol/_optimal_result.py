@@ -130,6 +130,7 @@ class OptimalStrokeResult:
             "effort": self.effort,
             "total_time": self.total_time,
             "history": list(self.history),
+            "x0": None if self.x0 is None else self.x0.tolist(),
             "stroke": self.stroke.to_dict(),
         }
 
@@ -170,6 +171,8 @@ class OptimalGaitResult:
         Seconds of the call.
     history : tuple of float
         The program's objective (minus the displacement) at every IPOPT iteration.
+    x0 : numpy.ndarray or None, shape (n,)
+        The start state.
     """
 
     stroke: Stroke
@@ -187,6 +190,7 @@ class OptimalGaitResult:
     margins: dict[str, float] = field(default_factory=dict)
     solve_time: float = math.nan
     history: tuple[float, ...] = ()
+    x0: np.ndarray | None = None
 
     def summary(self) -> str:
         """One paragraph: displacement, cost, efficiency, status.
@@ -224,5 +228,6 @@ class OptimalGaitResult:
             "margins": {k: (v if np.isfinite(v) else None) for k, v in self.margins.items()},
             "solve_time": self.solve_time,
             "history": list(self.history),
+            "x0": None if self.x0 is None else self.x0.tolist(),
             "stroke": self.stroke.to_dict(),
         }

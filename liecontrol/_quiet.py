@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import io
 import os
 import sys
 from collections.abc import Iterator
@@ -27,17 +28,21 @@ def quiet_native_stderr() -> Iterator[None]:
     ``stderr`` when an integrator fails (a swimmer hitting the wall), and
     IPOPT's evaluation warnings when a trial point leaves a model's domain;
     the callers report failures themselves (an exception, ``converged=False``).
+    CasADi's own warnings go through Python's ``sys.stderr``, which is replaced
+    by a sink meanwhile too (so they stay quiet under pytest or in notebooks,
+    where ``sys.stderr`` is not the C stream).
     """
-    try:
-        fd = sys.__stderr__.fileno()
-    except (AttributeError, OSError, ValueError):  # no real file descriptor (notebooks, captured streams)
-        yield
-        return
-    sys.stderr.flush()
-    saved = os.dup(fd)
-    try:
-        os.dup2(_devnull(), fd)
-        yield
-    finally:
-        os.dup2(saved, fd)
-        os.close(saved)
+    with contextlib.redirect_stderr(io.StringIO()):
+        try:
+            fd = sys.__stderr__.fileno()
+        except (AttributeError, OSError, ValueError):  # no real file descriptor (notebooks, captured streams)
+            yield
+            return
+        sys.__stderr__.flush()
+        saved = os.dup(fd)
+        try:
+            os.dup2(_devnull(), fd)
+            yield
+        finally:
+            os.dup2(saved, fd)
+            os.close(saved)

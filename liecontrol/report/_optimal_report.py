@@ -62,9 +62,9 @@ def _run(system: DriftlessSystem, result: Any, x0: Any, params: Mapping[str, flo
         direction = d / np.linalg.norm(d) if np.any(d) else None
     elif isinstance(result, OptimalGaitResult):
         kind = "gait"
-        if x0 is None:
-            raise InvalidInputError("an OptimalGaitResult does not record its start: give `x0` (the gait's x0)")
-        start = system.points(x0, what="`x0`")[0][0]
+        if x0 is None and result.x0 is None:
+            raise InvalidInputError("this OptimalGaitResult does not record its start: give `x0` (the gait's x0)")
+        start = system.points(result.x0 if x0 is None else x0, what="`x0`")[0][0]
         target = None
         direction = np.asarray(result.direction, float)
     else:

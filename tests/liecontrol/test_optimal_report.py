@@ -109,9 +109,9 @@ def test_not_converged_is_reported(heisenberg):
 
 def test_gait(heisenberg):
     gait = lc.optimal_gait(heisenberg, [0, 0, 0], [0, 0, 1], segments=8, budget=1.0, substeps=2)
-    with pytest.raises(lc.InvalidInputError, match="give `x0`"):
-        optimal_report(heisenberg, gait)
-    text = optimal_report(heisenberg, gait, x0=[0, 0, 0])
+    np.testing.assert_array_equal(gait.x0, [0, 0, 0])  # the gait records its start
+    assert optimal_report(heisenberg, gait) == optimal_report(heisenberg, gait, x0=[0, 0, 0])
+    text = optimal_report(heisenberg, gait)
     assert text.startswith("OPTIMAL GAIT REPORT") and "efficiency" in text and "budget" in text
     data = json.loads(optimal_report(heisenberg, gait, "json", x0=[0, 0, 0]))
     assert data["kind"] == "gait" and data["x0"] == [0.0, 0.0, 0.0]
