@@ -38,17 +38,17 @@ import math
 import time
 import warnings
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from ._checks import check_int, check_positive, check_system
+from ._checks import check_positive, check_system
 from ._errors import InvalidInputError, SimulationError, ValidityError
-from ._optimal_problem import COSTS, ProblemShape, Transcription, state_conditions, transcription
+from ._optimal_problem import Transcription, transcription
 from ._simulate import simulate
 from ._stroke import Stroke
 from ._optimal_result import OptimalGaitResult, OptimalStrokeResult
+from ._optimal_spec import DEFAULT_SUBSTEPS, OptimalSpec
 from ._system import DriftlessSystem
 
 __all__ = ["optimal_stroke", "optimal_gait", "DEFAULT_SUBSTEPS"]
@@ -58,94 +58,6 @@ DEFAULT_SUBSTEPS = 4
 
 _RESIM_RTOL, _RESIM_ATOL = 1e-12, 1e-14
 _POLISH_ITER = 8
-
-
-# ====================================================================== checks
-def _check_cost(system: DriftlessSystem, cost: Any) -> Any:
-    if callable(cost):
-        return cost
-    if cost not in COSTS:
-        raise InvalidInputError(
-            f"`cost` must be one of {', '.join(map(repr, COSTS))} or a callable cost(x, u) -> casadi.SX, got {cost!r}"
-        )
-    if cost == "metric" and getattr(system, "metric", None) is None:
-        raise InvalidInputError(
-            f"cost='metric' needs a metric of the inputs, and {system.name!r} declares none; give "
-            "DriftlessSystem(..., metric=Q) or choose cost='length', 'effort' or 'time'"
-        )
-    return cost
-
-
-def _target(
-    system: DriftlessSystem, x0: np.ndarray, target: Any, direction: Any, size: Any
-) -> tuple[np.ndarray, tuple[bool, ...]]:
-    """The target (NaN where free) and which coordinates it fixes."""
-    n = system.dimension
-    if target is not None and (direction is not None or size is not None):
-        raise InvalidInputError("give either `target` or `direction` and `size`, not both")
-    if target is None:
-        if direction is None or size is None:
-            raise InvalidInputError("give a `target` (end state or mapping of coordinates) or `direction` and `size`")
-        d = np.asarray(direction, dtype=float).reshape(-1)
-        if d.shape != (n,) or not np.all(np.isfinite(d)) or not np.any(d):
-            raise InvalidInputError(f"`direction` must be {n} finite numbers, not all zero, got {direction!r}")
-        s = float(size)
-        if not np.isfinite(s) or s == 0:
-            raise InvalidInputError(f"`size` must be a finite non-zero number, got {size!r}")
-        return x0 + s * d, (True,) * n
-    if isinstance(target, Mapping):
-        out = np.full(n, np.nan)
-        point = system.point(target, what="`target`", base=x0)
-        fixed = tuple(nm in target for nm in system.state_names)
-        out[list(np.flatnonzero(fixed))] = point[list(np.flatnonzero(fixed))]
-        if not any(fixed):
-            raise InvalidInputError("`target` fixes no coordinate; name at least one")
-        return out, fixed
-    pts, single = system.points(target, what="`target`")
-    if not single:
-        raise InvalidInputError(f"`target` must be one state of shape ({n},) or a mapping, got shape {pts.shape}")
-    return pts[0].copy(), (True,) * n
-
-
-def _bounds(system: DriftlessSystem, bounds: Any) -> tuple[tuple[int, ...], np.ndarray, np.ndarray]:
-    if bounds is None:
-        return (), np.zeros(0), np.zeros(0)
-    if not isinstance(bounds, Mapping):
-        raise InvalidInputError("`bounds` must be a mapping state name -> (lower, upper), e.g. {'alpha_m': (-0.3, 0.3)}")
-    idx, lo, hi = [], [], []
-    for name, pair in bounds.items():
-        if name not in system.state_names:
-            raise InvalidInputError(
-                f"`bounds` names unknown state variable {name!r}; the state variables are: {', '.join(system.state_names)}"
-            )
-        try:
-            a, b = (float(v) for v in pair)
-        except (TypeError, ValueError):
-            raise InvalidInputError(f"`bounds[{name!r}]` must be a pair (lower, upper) of numbers, got {pair!r}") from None
-        if not (a < b) or math.isnan(a) or math.isnan(b):
-            raise InvalidInputError(f"`bounds[{name!r}]` must have lower < upper, got {pair!r}")
-        idx.append(system.state_names.index(name))
-        lo.append(a)
-        hi.append(b)
-    return tuple(idx), np.array(lo), np.array(hi)
-
-
-def _input_bounds(system: DriftlessSystem, input_bounds: Any) -> np.ndarray | None:
-    if input_bounds is None:
-        return None
-    m = system.n_inputs
-    if isinstance(input_bounds, Mapping):
-        unknown = sorted(set(input_bounds) - set(system.field_names))
-        if unknown:
-            raise InvalidInputError(f"`input_bounds` names unknown input(s) {', '.join(unknown)}; the inputs are "
-                                    f"{', '.join(system.field_names)}")
-        missing = [f for f in system.field_names if f not in input_bounds]
-        if missing:
-            raise InvalidInputError(f"`input_bounds` must bound every input; missing {', '.join(missing)}")
-        values = [input_bounds[f] for f in system.field_names]
-    else:
-        values = list(np.broadcast_to(np.asarray(input_bounds, dtype=float), (m,)))
-    return np.array([check_positive(v, "input_bounds") for v in values])
 
 
 # ====================================================================== starts
@@ -275,7 +187,7 @@ def optimal_stroke(
     """
     t_start = time.perf_counter()
     check_system(system)
-    spec = _Spec.make(system, x0, target, direction, size, segments, cost, closed, bounds, input_bounds, margin,
+    spec = OptimalSpec.make(system, x0, target, direction, size, segments, cost, closed, bounds, input_bounds, margin,
                       durations, total_time, params, substeps, tol, starts, seed, objective="stroke", jit=jit)
     initial = _initial_strokes(system, spec, start)
     if substeps is None:
@@ -326,7 +238,7 @@ def optimal_stroke(
     return result
 
 
-def _run_stroke(system: DriftlessSystem, attempt: _Spec, spec: _Spec, initial: list[np.ndarray]) -> dict[str, Any]:
+def _run_stroke(system: DriftlessSystem, attempt: OptimalSpec, spec: OptimalSpec, initial: list[np.ndarray]) -> dict[str, Any]:
     """Solve the program of ``attempt`` from every start, polish the best, check it against the full ``spec``."""
     prob = transcription(system, attempt.shape)
     P = prob.parameters(attempt.x0, np.nan_to_num(attempt.target), attempt.pvec, attempt.total_time, attempt.margin,
@@ -353,7 +265,7 @@ def _run_stroke(system: DriftlessSystem, attempt: _Spec, spec: _Spec, initial: l
     }
 
 
-def _effort_first(system: DriftlessSystem, attempt: _Spec, W0: np.ndarray) -> np.ndarray:
+def _effort_first(system: DriftlessSystem, attempt: OptimalSpec, W0: np.ndarray) -> np.ndarray:
     """The effort-optimal segment displacements from ``W0`` (``W0`` itself when that program fails)."""
     shape = dataclasses.replace(attempt.shape, cost="effort", durations="equal")
     prob = transcription(system, shape)
@@ -366,7 +278,7 @@ def _effort_first(system: DriftlessSystem, attempt: _Spec, W0: np.ndarray) -> np
     return W if stats.get("success") and np.all(np.isfinite(W)) else W0
 
 
-def _oriented(prob: Transcription, W0: np.ndarray, spec: _Spec, P: np.ndarray, d: np.ndarray) -> np.ndarray:
+def _oriented(prob: Transcription, W0: np.ndarray, spec: OptimalSpec, P: np.ndarray, d: np.ndarray) -> np.ndarray:
     """A closed start run backwards when it moves against ``d`` (a loop traversed the other way moves the
     other way, to leading order)."""
     z0 = prob.initial(W0, _taus0(spec, W0), P)
@@ -380,7 +292,7 @@ def _auto_substeps(initial: list[np.ndarray]) -> int:
     return int(np.clip(math.ceil(largest / 0.5), 1, 8))
 
 
-def _with_substeps(spec: _Spec, substeps: int) -> _Spec:
+def _with_substeps(spec: OptimalSpec, substeps: int) -> OptimalSpec:
     return dataclasses.replace(spec, shape=dataclasses.replace(spec.shape, substeps=substeps))
 
 
@@ -441,7 +353,7 @@ def optimal_gait(
     if direction is None:
         raise InvalidInputError("`direction` is required: the direction in which the gait should move the system")
     b = check_positive(budget, "budget")
-    spec = _Spec.make(system, x0, None, direction, 1.0, segments, cost, True, bounds, input_bounds, margin, durations,
+    spec = OptimalSpec.make(system, x0, None, direction, 1.0, segments, cost, True, bounds, input_bounds, margin, durations,
                       total_time, params, substeps, 1e-9, starts, seed, objective="gait", jit=jit)
     d = spec.target - spec.x0
     d = d / np.linalg.norm(d)
@@ -501,76 +413,7 @@ def optimal_gait(
 
 
 # ====================================================================== internals
-@dataclass(frozen=True)
-class _Spec:
-    shape: ProblemShape
-    cost_name: str
-    x0: np.ndarray
-    target: np.ndarray
-    pvec: np.ndarray
-    params: Mapping[str, float] | None
-    total_time: float
-    margin: float
-    lower: np.ndarray
-    upper: np.ndarray
-    ubounds: np.ndarray | None
-    tol: float
-    starts: int
-    seed: int
-
-    @staticmethod
-    def make(system: DriftlessSystem, x0: Any, target: Any, direction: Any, size: Any, segments: Any, cost: Any,
-             closed: Any, bounds: Any, input_bounds: Any, margin: Any, durations: Any, total_time: Any, params: Any,
-             substeps: Any, tol: Any, starts: Any, seed: Any, objective: str, jit: Any = False) -> "_Spec":
-        K = check_int(segments, "segments", 1, 1000)
-        S = DEFAULT_SUBSTEPS if substeps is None else check_int(substeps, "substeps", 1, 100)
-        nstarts = check_int(starts, "starts", 1, 1000)
-        check_int(seed, "seed", 0)
-        cost = _check_cost(system, cost)
-        if durations not in ("equal", "free"):
-            raise InvalidInputError(f"`durations` must be 'equal' or 'free', got {durations!r}")
-        if closed not in (None, True, False):
-            raise InvalidInputError(f"`closed` must be True, False or None, got {closed!r}")
-        T = float(K) if total_time is None else check_positive(total_time, "total_time")
-        ub = _input_bounds(system, input_bounds)
-        if cost == "time" and ub is None:
-            raise InvalidInputError("cost='time' needs `input_bounds` (|u_i| <= b_i): without them no time is minimal")
-        tol = check_positive(tol, "tol")
-        start, = system.points(x0, what="`x0`")[0][:1]
-        pmat, batch = system.param_matrix(params)
-        if batch is not None:
-            raise InvalidInputError("`params` must be scalars here (one stroke), not arrays")
-        system.check_validity(start, params)
-        tgt, fixed = _target(system, start, target, direction, size)
-        if all(fixed):
-            try:
-                system.check_validity(tgt, params)
-            except ValidityError as exc:
-                raise ValidityError(f"the target cannot be reached: {exc}") from None
-        idx, lo, hi = _bounds(system, bounds)
-        for j, i in enumerate(idx):
-            if not lo[j] <= start[i] <= hi[j]:
-                raise InvalidInputError(
-                    f"`x0` violates `bounds[{system.state_names[i]!r}]`: {start[i]:.6g} is not in [{lo[j]:.6g}, {hi[j]:.6g}]"
-                )
-        has_validity = bool(state_conditions(system))
-        if margin is None:
-            mg = 0.0
-        else:
-            mg = check_positive(margin, "margin", allow_zero=True)
-            if not has_validity:
-                raise InvalidInputError(
-                    f"`margin` needs validity conditions that depend on the state, and {system.name!r} declares none"
-                )
-        shape = ProblemShape(
-            segments=K, substeps=S, cost=cost, durations=durations, fixed=tuple(fixed), closed=bool(closed),
-            bounded=idx, validity=has_validity, input_bounded=ub is not None, objective=objective, jit=bool(jit),
-        )
-        return _Spec(shape, cost if isinstance(cost, str) else "custom", start, tgt, pmat[:, 0], params, T, mg,
-                     lo, hi, ub, tol, nstarts, int(seed))
-
-
-def _initial_strokes(system: DriftlessSystem, spec: _Spec, start: Stroke | None) -> list[np.ndarray]:
+def _initial_strokes(system: DriftlessSystem, spec: OptimalSpec, start: Stroke | None) -> list[np.ndarray]:
     """Initial segment displacements, one per start: ``start``, else synthesize's stroke, then random loops."""
     K, m = spec.shape.segments, system.n_inputs
     first: np.ndarray | None = None
@@ -595,7 +438,7 @@ def _initial_strokes(system: DriftlessSystem, spec: _Spec, start: Stroke | None)
     return out
 
 
-def _synthesized(system: DriftlessSystem, spec: _Spec) -> np.ndarray | None:
+def _synthesized(system: DriftlessSystem, spec: OptimalSpec) -> np.ndarray | None:
     from ._synthesis import synthesize  # optimal strokes start from the synthesized one; synthesis may use them
 
     d = spec.target - spec.x0
@@ -610,7 +453,7 @@ def _synthesized(system: DriftlessSystem, spec: _Spec) -> np.ndarray | None:
     return _resample(res.stroke, spec.shape.segments)
 
 
-def _actuated(system: DriftlessSystem, spec: _Spec) -> dict[int, int]:
+def _actuated(system: DriftlessSystem, spec: OptimalSpec) -> dict[int, int]:
     """Directly actuated coordinates at ``x0``: state index ``i`` -> input ``j`` with ``x_i' = u_j`` (e.g. joint angles)."""
     out: dict[int, int] = {}
     try:
@@ -624,7 +467,7 @@ def _actuated(system: DriftlessSystem, spec: _Spec) -> dict[int, int]:
     return out
 
 
-def _actuated_drift(system: DriftlessSystem, spec: _Spec) -> np.ndarray:
+def _actuated_drift(system: DriftlessSystem, spec: OptimalSpec) -> np.ndarray:
     """Net input that a random start should carry: the target's change of directly actuated coordinates."""
     drift = np.zeros(system.n_inputs)
     for i, j in _actuated(system, spec).items():
@@ -633,7 +476,7 @@ def _actuated_drift(system: DriftlessSystem, spec: _Spec) -> np.ndarray:
     return drift
 
 
-def _inside_bounds(system: DriftlessSystem, spec: _Spec, W: np.ndarray) -> np.ndarray:
+def _inside_bounds(system: DriftlessSystem, spec: OptimalSpec, W: np.ndarray) -> np.ndarray:
     """A start whose bounded, directly actuated coordinates stay inside their bounds (the input path clipped)."""
     actuated = _actuated(system, spec)
     pairs = [(j, actuated[i], lo, hi) for j, (i, lo, hi) in
@@ -648,7 +491,7 @@ def _inside_bounds(system: DriftlessSystem, spec: _Spec, W: np.ndarray) -> np.nd
     return np.diff(path, axis=1)
 
 
-def _taus0(spec: _Spec, W0: np.ndarray) -> np.ndarray:
+def _taus0(spec: OptimalSpec, W0: np.ndarray) -> np.ndarray:
     K = spec.shape.segments
     if spec.shape.cost == "time":
         b = spec.ubounds
@@ -657,7 +500,7 @@ def _taus0(spec: _Spec, W0: np.ndarray) -> np.ndarray:
     return np.full(K, spec.total_time / K)
 
 
-def _solve_from(prob: Transcription, spec: _Spec, W0: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, float, float, dict]:
+def _solve_from(prob: Transcription, spec: OptimalSpec, W0: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, float, float, dict]:
     """(z, cost of the start, cost reached (NaN on failure), IPOPT stats) from one start."""
     taus0 = _taus0(spec, W0)
     z0 = prob.initial(W0, taus0, P)
@@ -672,7 +515,7 @@ def _solve_from(prob: Transcription, spec: _Spec, W0: np.ndarray, P: np.ndarray)
     return z, start_cost, reached if stats.get("success") else math.nan, stats
 
 
-def _durations(spec: _Spec, prob: Transcription, W: np.ndarray, tv: np.ndarray, P: np.ndarray) -> np.ndarray:
+def _durations(spec: OptimalSpec, prob: Transcription, W: np.ndarray, tv: np.ndarray, P: np.ndarray) -> np.ndarray:
     K = spec.shape.segments
     if prob.nt == K:
         return np.maximum(np.asarray(tv, dtype=float), 1e-12)
@@ -685,7 +528,7 @@ def _durations(spec: _Spec, prob: Transcription, W: np.ndarray, tv: np.ndarray, 
     return np.full(K, spec.total_time / K)
 
 
-def _stroke(system: DriftlessSystem, spec: _Spec, prob: Transcription, W: np.ndarray, tv: np.ndarray,
+def _stroke(system: DriftlessSystem, spec: OptimalSpec, prob: Transcription, W: np.ndarray, tv: np.ndarray,
             P: np.ndarray) -> Stroke:
     taus = _durations(spec, prob, W, tv, P)
     if spec.ubounds is not None:  # a polished stroke must still respect |u| <= b
@@ -693,11 +536,11 @@ def _stroke(system: DriftlessSystem, spec: _Spec, prob: Transcription, W: np.nda
     return Stroke(taus, (W / taus).T, system.field_names)
 
 
-def _resimulate(system: DriftlessSystem, spec: _Spec, stroke: Stroke, dense: bool = False) -> Any:
+def _resimulate(system: DriftlessSystem, spec: OptimalSpec, stroke: Stroke, dense: bool = False) -> Any:
     return simulate(system, stroke, spec.x0, params=spec.params, rtol=_RESIM_RTOL, atol=_RESIM_ATOL, dense=dense)
 
 
-def _polish(system: DriftlessSystem, prob: Transcription, spec: _Spec, W: np.ndarray,
+def _polish(system: DriftlessSystem, prob: Transcription, spec: OptimalSpec, W: np.ndarray,
             P: np.ndarray) -> tuple[np.ndarray, int, np.ndarray, float, str]:
     """Newton steps on the re-simulated end state: ``W`` corrected until the fixed coordinates are within ``tol``.
 
@@ -753,7 +596,7 @@ def _polish(system: DriftlessSystem, prob: Transcription, spec: _Spec, W: np.nda
     return W, steps, final, error, msg
 
 
-def _active_bounds(prob: Transcription, spec: _Spec, W: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+def _active_bounds(prob: Transcription, spec: OptimalSpec, W: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
     """Rows holding the nodes that sit on (or beyond) a state bound at that bound during a polish step."""
     if prob.bounded_nodes_function is None:
         return None
@@ -773,7 +616,7 @@ def _active_bounds(prob: Transcription, spec: _Spec, W: np.ndarray, P: np.ndarra
     return jac[idx, :], target - values[idx]
 
 
-def _path_margins(system: DriftlessSystem, spec: _Spec, stroke: Stroke) -> tuple[dict[str, float], str]:
+def _path_margins(system: DriftlessSystem, spec: OptimalSpec, stroke: Stroke) -> tuple[dict[str, float], str]:
     """Smallest slack of the bounds and of the validity margin on the dense re-simulated path, and what fails."""
     margins: dict[str, float] = {}
     msgs = []
@@ -819,7 +662,7 @@ def _validity_values(system: DriftlessSystem, path: np.ndarray, params: Any) -> 
     return np.asarray(out), cache["names"]
 
 
-def _cost_of(prob: Transcription, spec: _Spec, stroke: Stroke, W: np.ndarray, tv: np.ndarray, P: np.ndarray) -> float:
+def _cost_of(prob: Transcription, spec: OptimalSpec, stroke: Stroke, W: np.ndarray, tv: np.ndarray, P: np.ndarray) -> float:
     """The cost of the final stroke: exact for length, effort and time; the program's quadrature otherwise."""
     name = spec.cost_name
     if name == "length":
@@ -838,7 +681,7 @@ def _history(stats: Mapping[str, Any]) -> tuple[float, ...]:
     return tuple(float(v) for v in its.get("obj", ()))
 
 
-def _budget_radius(spec: _Spec, budget: float) -> float:
+def _budget_radius(spec: OptimalSpec, budget: float) -> float:
     """A loop radius whose cost is about half the budget (a feasible, interior start)."""
     name = spec.cost_name
     if name == "length":
