@@ -187,8 +187,9 @@ def optimal_stroke(
     """
     t_start = time.perf_counter()
     check_system(system)
-    spec = OptimalSpec.make(system, x0, target, direction, size, segments, cost, closed, bounds, input_bounds, margin,
-                      durations, total_time, params, substeps, tol, starts, seed, objective="stroke", jit=jit)
+    spec = OptimalSpec.make(system, x0, target, direction, size, segments, cost, closed, bounds, input_bounds,
+                            margin, durations, total_time, params, substeps, tol, starts, seed, objective="stroke",
+                            jit=jit)
     initial = _initial_strokes(system, spec, start)
     if substeps is None:
         spec = _with_substeps(spec, _auto_substeps(initial))
@@ -241,10 +242,7 @@ def optimal_stroke(
 def _run_stroke(system: DriftlessSystem, attempt: OptimalSpec, spec: OptimalSpec, initial: list[np.ndarray]) -> dict[str, Any]:
     """Solve the program of ``attempt`` from every start, polish the best, check it against the full ``spec``."""
     prob = transcription(system, attempt.shape)
-    P = prob.parameters(attempt.x0, np.nan_to_num(attempt.target), attempt.pvec, attempt.total_time, attempt.margin,
-                        attempt.lower, attempt.upper,
-                        attempt.ubounds if attempt.ubounds is not None else np.zeros(system.n_inputs), 0.0,
-                        np.zeros(system.dimension))
+    P = _parameters(prob, attempt)
     if attempt.shape.cost in ("length", "metric"):
         # the effort at equal durations is smooth and has isolated minima; its optimum (a constant-speed path)
         # starts the length or metric program close to its optimum
@@ -269,10 +267,7 @@ def _effort_first(system: DriftlessSystem, attempt: OptimalSpec, W0: np.ndarray)
     """The effort-optimal segment displacements from ``W0`` (``W0`` itself when that program fails)."""
     shape = dataclasses.replace(attempt.shape, cost="effort", durations="equal")
     prob = transcription(system, shape)
-    P = prob.parameters(attempt.x0, np.nan_to_num(attempt.target), attempt.pvec, attempt.total_time, attempt.margin,
-                        attempt.lower, attempt.upper,
-                        attempt.ubounds if attempt.ubounds is not None else np.zeros(system.n_inputs), 0.0,
-                        np.zeros(system.dimension))
+    P = _parameters(prob, attempt)
     z, _, _, stats = _solve_from(prob, dataclasses.replace(attempt, shape=shape, cost_name="effort"), W0, P)
     W, _, _ = prob.split(z)
     return W if stats.get("success") and np.all(np.isfinite(W)) else W0
@@ -284,6 +279,14 @@ def _oriented(prob: Transcription, W0: np.ndarray, spec: OptimalSpec, P: np.ndar
     z0 = prob.initial(W0, _taus0(spec, W0), P)
     _, X, _ = prob.split(z0)
     return -W0[:, ::-1] if float(d @ (X[:, -1] - spec.x0)) < 0 else W0
+
+
+def _parameters(prob: Transcription, spec: OptimalSpec, budget: float = 0.0, direction: np.ndarray | None = None) -> np.ndarray:
+    """The program's parameter vector for ``spec`` (free target coordinates as 0; a gait's budget and direction)."""
+    n, m = prob.n, prob.m
+    return prob.parameters(spec.x0, np.nan_to_num(spec.target), spec.pvec, spec.total_time, spec.margin, spec.lower,
+                           spec.upper, spec.ubounds if spec.ubounds is not None else np.zeros(m), budget,
+                           np.zeros(n) if direction is None else direction)
 
 
 def _auto_substeps(initial: list[np.ndarray]) -> int:
@@ -353,13 +356,12 @@ def optimal_gait(
     if direction is None:
         raise InvalidInputError("`direction` is required: the direction in which the gait should move the system")
     b = check_positive(budget, "budget")
-    spec = OptimalSpec.make(system, x0, None, direction, 1.0, segments, cost, True, bounds, input_bounds, margin, durations,
-                      total_time, params, substeps, 1e-9, starts, seed, objective="gait", jit=jit)
+    spec = OptimalSpec.make(system, x0, None, direction, 1.0, segments, cost, True, bounds, input_bounds, margin,
+                            durations, total_time, params, substeps, 1e-9, starts, seed, objective="gait", jit=jit)
     d = spec.target - spec.x0
     d = d / np.linalg.norm(d)
     prob = transcription(system, spec.shape)
-    P = prob.parameters(spec.x0, spec.x0, spec.pvec, spec.total_time, spec.margin, spec.lower, spec.upper,
-                        spec.ubounds if spec.ubounds is not None else np.zeros(system.n_inputs), b, d)
+    P = _parameters(prob, spec, budget=b, direction=d)
     rng = np.random.default_rng(seed)
     radius = _budget_radius(spec, b)
     initial = ([_resample(start, spec.shape.segments)] if start is not None else []) + [
