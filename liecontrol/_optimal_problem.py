@@ -250,7 +250,7 @@ class Transcription:
             "ipopt.print_level": 0,
             "ipopt.sb": "yes",
             "print_time": False,
-            "ipopt.tol": 1e-10,
+            "ipopt.tol": 1e-8,  # the end state is then polished on the re-simulated stroke to the caller's tol
             "ipopt.acceptable_tol": 1e-7,
             "ipopt.max_iter": 300,
             "ipopt.bound_relax_factor": 0.0,  # bounds and margins hold exactly at the solution, not to 1e-8
