@@ -44,11 +44,11 @@ import numpy as np
 
 from ._checks import check_positive, check_system
 from ._errors import InvalidInputError, SimulationError, ValidityError
-from ._optimal_problem import Transcription, transcription
+from ._optimal_problem import Transcription, state_conditions, transcription
 from ._simulate import simulate
 from ._stroke import Stroke
 from ._optimal_result import OptimalGaitResult, OptimalStrokeResult
-from ._optimal_spec import DEFAULT_SUBSTEPS, OptimalSpec
+from ._optimal_spec import DEFAULT_SUBSTEPS, OptimalSpec, actuated_coordinates
 from ._system import DriftlessSystem
 
 __all__ = ["optimal_stroke", "optimal_gait", "DEFAULT_SUBSTEPS"]
@@ -455,24 +455,10 @@ def _synthesized(system: DriftlessSystem, spec: OptimalSpec) -> np.ndarray | Non
     return _resample(res.stroke, spec.shape.segments)
 
 
-def _actuated(system: DriftlessSystem, spec: OptimalSpec) -> dict[int, int]:
-    """Directly actuated coordinates at ``x0``: state index ``i`` -> input ``j`` with ``x_i' = u_j`` (e.g. joint angles)."""
-    out: dict[int, int] = {}
-    try:
-        G = np.atleast_2d(system.evaluate(list(system.field_names), spec.x0, spec.params))  # (m, n)
-    except Exception:  # noqa: BLE001 - no such coordinates then
-        return out
-    for j in range(system.n_inputs):
-        for i in np.flatnonzero(np.abs(G[j] - 1.0) < 1e-12):
-            if np.all(np.abs(np.delete(G[:, i], j)) < 1e-12):
-                out[int(i)] = j
-    return out
-
-
 def _actuated_drift(system: DriftlessSystem, spec: OptimalSpec) -> np.ndarray:
     """Net input that a random start should carry: the target's change of directly actuated coordinates."""
     drift = np.zeros(system.n_inputs)
-    for i, j in _actuated(system, spec).items():
+    for i, j in actuated_coordinates(system, spec.x0, spec.params).items():
         if spec.shape.fixed[i] and np.isfinite(spec.target[i]):
             drift[j] = spec.target[i] - spec.x0[i]
     return drift
@@ -480,7 +466,7 @@ def _actuated_drift(system: DriftlessSystem, spec: OptimalSpec) -> np.ndarray:
 
 def _inside_bounds(system: DriftlessSystem, spec: OptimalSpec, W: np.ndarray) -> np.ndarray:
     """A start whose bounded, directly actuated coordinates stay inside their bounds (the input path clipped)."""
-    actuated = _actuated(system, spec)
+    actuated = actuated_coordinates(system, spec.x0, spec.params)
     pairs = [(j, actuated[i], lo, hi) for j, (i, lo, hi) in
              enumerate(zip(spec.shape.bounded, spec.lower, spec.upper)) if i in actuated]
     if not pairs:
@@ -651,13 +637,9 @@ def _validity_values(system: DriftlessSystem, path: np.ndarray, params: Any) -> 
 
     cache = system.evaluator.memo("optimal_validity", dict)
     if "fn" not in cache:
-        names, cols = [], []
-        for name, expr in system.validity_expressions.items():
-            col = ca.vec(expr)
-            if ca.depends_on(col, system.state):
-                names += [name] * col.numel()
-                cols.append(col)
-        cache["names"] = names
+        conds = state_conditions(system)
+        cols = list(conds.values())
+        cache["names"] = [name for name, col in conds.items() for _ in range(col.numel())]
         cache["fn"] = ca.Function("validity", [system.state, system.params], [ca.vertcat(*cols)])
     pmat, _ = system.param_matrix(params)
     out = cache["fn"].map(path.shape[0])(path.T, np.repeat(pmat, path.shape[0], axis=1))

@@ -223,7 +223,7 @@ class Transcription:
         for j, i in enumerate(shape.bounded):  # state bounds at every node
             add(nodes[i, :], ca.repmat(lb[j], nodes.shape[1], 1), ca.repmat(ub[j], nodes.shape[1], 1))
         if shape.validity:
-            conds = state_conditions(system)
+            conds = list(state_conditions(system).values())
             vfun = ca.Function("validity", [system.state, system.params], [ca.vertcat(*conds)])
             nn = nodes.shape[1]
             values = vfun.map(nn)(nodes, ca.repmat(pm, 1, nn))
@@ -398,14 +398,25 @@ class Transcription:
         return W, X, z[(m + n) * K :]
 
 
-def state_conditions(system: DriftlessSystem) -> list[ca.SX]:
-    """The validity conditions that depend on the state (columns); constant ones (e.g. positive parameters) are
-    checked once at the start and take no margin."""
-    out = []
-    for expr in system.validity_expressions.values():
+def state_conditions(system: DriftlessSystem) -> dict[str, ca.SX]:
+    """The validity conditions that depend on the state, by name (columns); constant ones (e.g. positive
+    parameters) are checked once at the start and take no margin.
+
+    Parameters
+    ----------
+    system : DriftlessSystem
+        The system.
+
+    Returns
+    -------
+    dict of str to casadi.SX
+        Condition name -> its entries as a column (every entry must stay > 0, or ≥ the margin).
+    """
+    out = {}
+    for name, expr in system.validity_expressions.items():
         col = ca.vec(expr)
         if ca.depends_on(col, system.state):
-            out.append(col)
+            out[name] = col
     return out
 
 

@@ -14,7 +14,7 @@ from ._errors import InvalidInputError, ValidityError
 from ._optimal_problem import COSTS, ProblemShape, state_conditions
 from ._system import DriftlessSystem
 
-__all__ = ["OptimalSpec", "DEFAULT_SUBSTEPS"]
+__all__ = ["OptimalSpec", "DEFAULT_SUBSTEPS", "actuated_coordinates"]
 
 DEFAULT_SUBSTEPS = 4
 """Runge–Kutta steps per segment of gaits (strokes choose theirs from the start); results are re-simulated."""
@@ -180,3 +180,36 @@ class OptimalSpec:
         )
         return OptimalSpec(shape, cost if isinstance(cost, str) else "custom", start, tgt, pmat[:, 0], params, T, mg,
                      lo, hi, ub, tol, nstarts, int(seed))
+
+
+def actuated_coordinates(system: DriftlessSystem, x0: np.ndarray, params: Mapping[str, float] | None) -> dict[int, int]:
+    """The directly actuated coordinates at ``x0``: state index ``i`` -> input ``j`` with ``x_i' = u_j``.
+
+    Coordinate ``i`` is directly actuated by input ``j`` when the ``i``-th component of field ``j`` is 1 and
+    that of every other field 0 (to 1e-12, at ``x0``), as the joint angles of a swimmer. Used for the starts of
+    the optimiser and for the shape-space figure of its report.
+
+    Parameters
+    ----------
+    system : DriftlessSystem
+        The system.
+    x0 : numpy.ndarray, shape (n,)
+        Where the fields are evaluated.
+    params : mapping of str to float, optional
+        Model parameters.
+
+    Returns
+    -------
+    dict of int to int
+        Empty when there are none (or the fields cannot be evaluated at ``x0``).
+    """
+    out: dict[int, int] = {}
+    try:
+        G = np.atleast_2d(system.evaluate(list(system.field_names), x0, params))  # (m, n)
+    except Exception:  # noqa: BLE001 - no fields at x0: no such coordinates
+        return out
+    for j in range(system.n_inputs):
+        for i in np.flatnonzero(np.abs(G[j] - 1.0) < 1e-12):
+            if np.all(np.abs(np.delete(G[:, i], j)) < 1e-12):
+                out[int(i)] = j
+    return out

@@ -7,9 +7,10 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from .._grid import evaluate_masked
+from .._optimal_spec import actuated_coordinates as actuated_map
 from .._system import DriftlessSystem
 from ._figures import new_figure, to_data_uri
-from ._plane import artist_points, draw_body, draw_wall, fit_view, plane_indices
+from ._stroke_figures import plane_path_figure
 
 __all__ = ["actuated_coordinates", "shape_coordinates", "shape_path_figure", "optimal_plane_figure", "history_figure"]
 
@@ -38,18 +39,12 @@ def actuated_coordinates(system: DriftlessSystem, x0: np.ndarray, params: Mappin
     list of int or None
         The coordinate of each input, in the order of the inputs.
     """
-    try:
-        G = np.atleast_2d(system.evaluate(list(system.field_names), x0, params))  # (m, n)
-    except Exception:  # noqa: BLE001 - no fields at x0: no actuated coordinates
+    by_input: dict[int, int] = {}
+    for i, j in sorted(actuated_map(system, x0, params).items()):
+        by_input.setdefault(j, i)
+    if len(by_input) < system.n_inputs:
         return None
-    out = []
-    for j in range(G.shape[0]):
-        hits = [i for i in range(G.shape[1])
-                if abs(G[j, i] - 1.0) < 1e-12 and np.all(np.abs(np.delete(G[:, i], j)) < 1e-12)]
-        if not hits:
-            return None
-        out.append(hits[0])
-    return out
+    return [by_input[j] for j in range(system.n_inputs)]
 
 
 def shape_coordinates(
@@ -213,47 +208,9 @@ def optimal_plane_figure(
     (str, str)
         PNG data URI and a note for the caption (empty, or why the body is missing).
     """
-    from matplotlib import colormaps
-    from matplotlib.ticker import MaxNLocator
-
-    ix, iy, _ = plane_indices(system, plane)
-    path = trajectory[:, [ix, iy]]
-    cmap = colormaps["viridis"]
-    T = float(times[-1]) if times[-1] > 0 else 1.0
     snaps = sorted({int(round(k)) for k in np.linspace(0, len(times) - 1, _SNAPSHOTS)})
-    fig = new_figure(10.0, 4.6)
-    left, right = fig.subplots(1, 2, width_ratios=(1.35, 1.0))
-    notes = set()
-    for idx in snaps:
-        c = cmap(0.9 * times[idx] / T)
-        note = draw_body(left, system, trajectory[idx], params, color=c, alpha=0.85)
-        if note:
-            notes.add(note)
-            break
-        left.plot([], [], color=c, lw=2, label=f"t = {times[idx]:.3g}")
-    body = artist_points(left)
-    left.plot(path[:, 0], path[:, 1], color="k", lw=1.2, zorder=5, label=f"path of ({plane[0]}, {plane[1]})")
-    if wall is not None:
-        draw_wall(left, wall)
-    fit_view(left, np.vstack([body, path]) if len(body) else path, wall)
-    left.set_xlabel(plane[0])
-    left.set_ylabel(plane[1])
-    left.set_title(f"Body at {len(snaps)} instants (colour: time), path" + (" and wall" if wall is not None else ""))
-    left.legend(loc="upper left", bbox_to_anchor=(0.0, -0.16), ncols=4, fontsize=7.5, frameon=False)
-
-    right.plot(path[:, 0], path[:, 1], color="k", lw=1.4, label="path")
-    right.plot(*path[0], "o", mfc="white", color="k", ms=8, zorder=5, label="start")
-    right.plot(*path[-1], "*", color="k", ms=11, zorder=5, label="end")
-    if target is not None and np.isfinite(target[[ix, iy]]).all():
-        right.plot(target[ix], target[iy], "s", mfc="none", mew=1.5, ms=10, color="C3", zorder=6, label="target")
-    right.xaxis.set_major_locator(MaxNLocator(nbins=5))
-    right.yaxis.set_major_locator(MaxNLocator(nbins=6))
-    right.ticklabel_format(style="sci", scilimits=(-2, 4), useOffset=True)
-    right.set_xlabel(plane[0])
-    right.set_ylabel(plane[1])
-    right.set_title(f"Zoom on the path of ({plane[0]}, {plane[1]}) (axes not to scale)")
-    right.legend(loc="best", fontsize=7.5, framealpha=0.9)
-    return to_data_uri(fig), "; ".join(sorted(notes))
+    marks = [] if target is None else [("target", np.asarray(target, dtype=float))]
+    return plane_path_figure(system, times, trajectory, snaps, plane, params, wall, (), marks)
 
 
 def history_figure(history: Sequence[float], cost: float | None, cost_name: str) -> str:

@@ -94,6 +94,7 @@ def plane_path_figure(
     params: Mapping[str, float],
     wall: float | None,
     predictions: Sequence[tuple[int, np.ndarray]],
+    marks: Sequence[tuple[str, np.ndarray]] = (),
 ) -> tuple[str, str]:
     """The body at several instants with the path of its reference point and the wall, and a zoom on the path.
 
@@ -110,6 +111,9 @@ def plane_path_figure(
     wall : float, optional
     predictions : sequence of (int, numpy.ndarray)
         ``(order, predicted end state)``, marked on the zoomed path.
+    marks : sequence of (str, numpy.ndarray)
+        ``(label, state)`` also marked on the zoomed path (e.g. the target of an optimal stroke); a state whose
+        plane coordinates are not both finite is skipped.
 
     Returns
     -------
@@ -154,6 +158,9 @@ def plane_path_figure(
     for j, (order, pred) in enumerate(predictions):
         right.plot(pred[ix], pred[iy], markers[j % len(markers)], mfc="none", mew=1.5, ms=8, color=f"C{j % 10}",
                    zorder=6, label=f"predicted end, order {order}")
+    for label, state in marks:
+        if np.isfinite(state[[ix, iy]]).all():
+            right.plot(state[ix], state[iy], "s", mfc="none", mew=1.5, ms=10, color="C3", zorder=6, label=label)
     right.xaxis.set_major_locator(MaxNLocator(nbins=5))
     right.yaxis.set_major_locator(MaxNLocator(nbins=6))
     right.ticklabel_format(style="sci", scilimits=(-2, 4), useOffset=True)
