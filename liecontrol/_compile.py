@@ -18,7 +18,7 @@ from pathlib import Path
 
 import casadi as ca
 
-__all__ = ["native", "compiler"]
+__all__ = ["native", "native_functions", "compiler"]
 
 
 def compiler() -> str | None:
@@ -47,7 +47,7 @@ def _flag(fn: ca.Function) -> str:
     return "-O2" if fn.n_instructions() <= OPTIMISE_LIMIT else "-O0"
 
 
-def native(fn: ca.Function, *, jacobian: bool = True) -> ca.Function | None:
+def native(fn: ca.Function, *, jacobian: bool = True, flag: str | None = None) -> ca.Function | None:
     """``fn`` compiled to native code, optionally with its Jacobian (compiled without optimisation, for CasADi's AD).
 
     Parameters
@@ -57,6 +57,9 @@ def native(fn: ca.Function, *, jacobian: bool = True) -> ca.Function | None:
     jacobian : bool, default True
         Also compile ``fn.jacobian()`` into the library (integrators and
         derivatives of the external function need it; plain evaluation does not).
+    flag : str, optional
+        The optimisation flag of ``fn`` itself (default: ``-O2`` up to :data:`OPTIMISE_LIMIT` instructions, else
+        ``-O0``).
 
     Returns
     -------
@@ -64,32 +67,58 @@ def native(fn: ca.Function, *, jacobian: bool = True) -> ca.Function | None:
         An external function with the same inputs and outputs, or None when no
         C compiler is available or compilation fails (a warning says why).
     """
+    parts = [(fn, flag or _flag(fn))] + ([(fn.jacobian(), "-O0")] if jacobian else [])
+    out = native_functions(parts)
+    return None if out is None else out[0]
+
+
+def native_functions(parts: list[tuple[ca.Function, str]]) -> list[ca.Function] | None:
+    """Several functions compiled into one library, each with its own optimisation flag, in parallel.
+
+    Parameters
+    ----------
+    parts : list of (casadi.Function, str)
+        The functions and their flags (e.g. ``"-O1"``). A function named ``jac_<name>`` next to ``<name>`` is
+        the Jacobian CasADi's AD uses for the external ``<name>``.
+
+    Returns
+    -------
+    list of casadi.Function or None
+        The external functions, in the order of ``parts``, or None when no C compiler is available or
+        compilation fails (a warning says why).
+    """
     cc = compiler()
     if cc is None:
         return None
+    name = parts[0][0].name()
     with tempfile.TemporaryDirectory() as tmp:
-        parts = [("f", fn, _flag(fn))] + ([("j", fn.jacobian(), "-O0")] if jacobian else [])
         sources = []
-        for stem, item, flag in parts:
-            gen = ca.CodeGenerator(stem, {"with_header": False})
+        for k, (item, opt) in enumerate(parts):
+            gen = ca.CodeGenerator(f"part{k}", {"with_header": False})
             gen.add(item)
             gen.generate(tmp + os.sep)
-            sources.append((Path(tmp, f"{stem}.c"), flag))
-        digest = hashlib.sha256(b"".join(src.read_bytes() + flag.encode() for src, flag in sources)).hexdigest()[:24]
+            sources.append((Path(tmp, f"part{k}.c"), opt))
+        digest = hashlib.sha256(b"".join(src.read_bytes() + opt.encode() for src, opt in sources)).hexdigest()[:24]
         try:
-            lib = _cache_dir() / f"{fn.name()}_{digest}.so"
+            lib = _cache_dir() / f"{name}_{digest}.so"
         except OSError as exc:
             warnings.warn(f"no cache directory for native code ({exc}; set LIECONTROL_CACHE to a writable "
                           "directory); using CasADi's virtual machine", RuntimeWarning, stacklevel=2)
             return None
         if not lib.exists():
             try:
-                for src, flag in sources:
-                    subprocess.run(
-                        [cc, flag, "-fPIC", "-c", str(src), "-o", str(src.with_suffix(".o"))],
-                        check=True,
-                        capture_output=True,
-                    )
+                jobs = [  # the parts compile in parallel
+                    subprocess.Popen([cc, opt, "-fPIC", "-c", str(src), "-o", str(src.with_suffix(".o"))],
+                                     stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+                    for src, opt in sources
+                ]
+                failed = None
+                for job in jobs:
+                    _, err = job.communicate()
+                    if job.returncode and failed is None:
+                        failed = subprocess.CalledProcessError(job.returncode, job.args, stderr=err)
+                if failed is not None:
+                    raise failed
                 part = Path(tmp, "lib.so")
                 subprocess.run(
                     [cc, "-shared", *(str(src.with_suffix(".o")) for src, _ in sources), "-o", str(part)],
@@ -100,10 +129,10 @@ def native(fn: ca.Function, *, jacobian: bool = True) -> ca.Function | None:
             except (OSError, subprocess.CalledProcessError) as exc:
                 detail = getattr(exc, "stderr", b"") or b""
                 warnings.warn(
-                    f"native compilation of {fn.name()!r} failed ({exc}; {detail.decode(errors='replace')[:200]}); "
+                    f"native compilation of {name!r} failed ({exc}; {detail.decode(errors='replace')[:200]}); "
                     "using CasADi's virtual machine",
                     RuntimeWarning,
                     stacklevel=2,
                 )
                 return None
-    return ca.external(fn.name(), str(lib))
+    return [ca.external(item.name(), str(lib)) for item, _ in parts]

@@ -44,7 +44,7 @@ import numpy as np
 
 from ._checks import check_positive, check_system
 from ._errors import InvalidInputError, SimulationError, ValidityError
-from ._optimal_problem import Transcription, state_conditions, transcription
+from ._optimal_problem import ProblemShape, Transcription, state_conditions, transcription
 from ._simulate import simulate
 from ._stroke import Stroke
 from ._optimal_result import OptimalGaitResult, OptimalStrokeResult
@@ -58,6 +58,7 @@ DEFAULT_SUBSTEPS = 4
 
 _RESIM_RTOL, _RESIM_ATOL = 1e-12, 1e-14
 _POLISH_ITER = 8
+_SADDLE_ROUNDS = 2
 
 
 # ====================================================================== starts
@@ -167,7 +168,9 @@ def optimal_stroke(
     seed : int, default 0
         Seed of the random starts.
     jit : bool, default False
-        Compile the program's functions to native code (C compiler; slower to build, faster to solve).
+        Compile the program's functions and derivatives to native code (C compiler; slower to build, faster to
+        solve: the first solve of a program structure — system, segments, cost, constraints — compiles once per
+        machine, about a minute for 12 segments of the Purcell swimmer; later calls load the cached library).
 
     Returns
     -------
@@ -208,7 +211,8 @@ def optimal_stroke(
     cost_value = run["cost"]
     problems = []
     if not stats["success"]:
-        problems.append(f"IPOPT ended with {stats['return_status']}")
+        problems.append(f"IPOPT ended with {stats['return_status']}"
+                        + (f" ({run['violated']})" if run["violated"] else ""))
     if run["polish_msg"]:
         problems.append(run["polish_msg"])
     if run["margin_msg"]:
@@ -232,7 +236,7 @@ def optimal_stroke(
         start_costs=costs,
         length=float(stroke.durations @ np.linalg.norm(stroke.controls, axis=1)),
         effort=stroke.effort,
-        history=_history(stats),
+        history=run["history"],
     )
     if not result.converged:
         warnings.warn(f"optimal_stroke did not converge: {result.message}", UserWarning, stacklevel=2)
@@ -241,30 +245,88 @@ def optimal_stroke(
 
 def _run_stroke(system: DriftlessSystem, attempt: OptimalSpec, spec: OptimalSpec, initial: list[np.ndarray]) -> dict[str, Any]:
     """Solve the program of ``attempt`` from every start, polish the best, check it against the full ``spec``."""
-    prob = transcription(system, attempt.shape)
+    prob = transcription(system, _program_shape(attempt.shape))
     P = _parameters(prob, attempt)
-    if attempt.shape.cost in ("length", "metric"):
+    if attempt.shape.cost in ("length", "metric", "effort"):
         # the effort at equal durations is smooth and has isolated minima; its optimum (a constant-speed path)
-        # starts the length or metric program close to its optimum
-        initial = [_effort_first(system, attempt, W0) for W0 in initial]
+        # starts the length or metric program close to its optimum, and the effort program at it
+        initial = [_effort_first(system, prob, attempt, W0, P) for W0 in initial]
     outcomes = [_solve_from(prob, attempt, W0, P) for W0 in initial]
-    costs = tuple(o[2] for o in outcomes)
+    costs = tuple(_reported(attempt, o[2]) for o in outcomes)
     ok = [i for i, o in enumerate(outcomes) if o[3]["success"] and np.isfinite(o[2])]
     best = min(ok, key=lambda i: costs[i]) if ok else int(np.nanargmin(np.where(np.isfinite(costs), costs, np.inf)))
     z, start_cost, _, stats = outcomes[best]
+    start_cost = _reported(attempt, start_cost)
     W, _, tv = prob.split(z)
-    W, polish, final, error, polish_msg = _polish(system, prob, attempt, W, P)
+    if "Infeasible" in str(stats.get("return_status")):  # nothing to polish: report the program's last iterate
+        W, polish, final, error, polish_msg = _unpolished(system, attempt, W)
+    else:
+        W, polish, final, error, polish_msg = _polish(system, prob, attempt, W, P)
+    if np.all(np.isfinite(W)) and np.abs(W).max() >= (1 - 1e-6) * prob.step_limit:
+        polish_msg = "; ".join(filter(None, [polish_msg, (
+            f"a segment displacement sits at the program's step limit {prob.step_limit:g} (the integrator's "
+            "accuracy bound; raise `substeps` or `segments`)")]))
     stroke = _stroke(system, attempt, prob, W, tv, P)
     margins, margin_msg = _path_margins(system, spec, stroke)
     return {
         "stroke": stroke, "stats": stats, "costs": costs, "start_cost": start_cost, "final": final, "error": error,
         "polish": polish, "polish_msg": polish_msg, "margins": margins, "margin_msg": margin_msg,
         "cost": _cost_of(prob, attempt, stroke, W, tv, P),
+        "history": tuple(_reported(attempt, v) for v in _history(stats)),
+        "violated": "" if stats["success"] else _violated_bounds(system, prob, attempt, z, P),
     }
 
 
-def _effort_first(system: DriftlessSystem, attempt: OptimalSpec, W0: np.ndarray) -> np.ndarray:
-    """The effort-optimal segment displacements from ``W0`` (``W0`` itself when that program fails)."""
+def _violated_bounds(system: DriftlessSystem, prob: Transcription, spec: OptimalSpec, z: np.ndarray,
+                     P: np.ndarray) -> str:
+    """The state bounds that the program's last iterate violates or sits on at its nodes (why IPOPT found no
+    solution: the target cannot be reached within them)."""
+    if not spec.shape.bounded or not np.all(np.isfinite(z)):
+        return ""
+    nodes = np.asarray(prob.nodes_function(z, P), dtype=float)
+    violated, active = [], []
+    for j, i in enumerate(spec.shape.bounded):
+        row, width = nodes[i], max(spec.upper[j] - spec.lower[j], 1e-300)
+        excess = float(max((spec.lower[j] - row).max(), (row - spec.upper[j]).max()))
+        name = system.state_names[i]
+        if excess > 1e-9 * width:
+            violated.append(f"the bound of {name!r} by {excess:.3g}")
+        elif excess > -1e-6 * width:
+            active.append(f"the bound of {name!r}")
+    parts = (["its last iterate violates " + ", ".join(violated)] if violated else []) + (
+        ["its last iterate sits on " + ", ".join(active)] if active else [])
+    return "; ".join(parts)
+
+
+def _program_shape(shape: ProblemShape) -> ProblemShape:
+    """The program that is solved for ``shape``.
+
+    The length ``Σ|w_k|`` is not differentiable where a segment vanishes, and length-optimal strokes of ``K``
+    segments often use fewer (IPOPT then stalls on the smoothed norm). It is minimised instead as the effort with
+    free durations: ``min over τ (Στ_k = T) of Σ|w_k|²/τ_k = (Σ|w_k|)²/T`` (Cauchy–Schwarz, equality at
+    constant speed), smooth and jointly convex in ``(w_k, τ_k)`` for ``τ_k > 0``, with the same minimisers ``w``.
+    A gait's length budget ``B`` becomes the effort budget ``B²/T`` (the same feasible set of ``w``).
+    """
+    if shape.cost == "length":
+        return dataclasses.replace(shape, cost="effort", durations="free")
+    return shape
+
+
+def _reported(spec: OptimalSpec, value: float) -> float:
+    """A value of the solved program as the cost of ``spec`` (for the length: ``sqrt(T·effort)``, an upper bound
+    of the length of the iterate that equals it at the optimum; see :func:`_program_shape`)."""
+    if spec.shape.cost == "length" and spec.shape.objective == "stroke" and np.isfinite(value):
+        return math.sqrt(max(value, 0.0) * spec.total_time)
+    return value
+
+
+def _effort_first(system: DriftlessSystem, prob: Transcription, attempt: OptimalSpec, W0: np.ndarray,
+                  P: np.ndarray) -> np.ndarray:
+    """The effort-optimal segment displacements from ``W0``: the single-shooting start program of ``prob``
+    (first derivatives only), else the multiple-shooting effort program, else ``W0`` itself."""
+    W, stats = prob.start(W0, P)
+    if stats.get("success") and np.all(np.isfinite(W)):
+        return W
     shape = dataclasses.replace(attempt.shape, cost="effort", durations="equal")
     prob = transcription(system, shape)
     P = _parameters(prob, attempt)
@@ -360,8 +422,9 @@ def optimal_gait(
                             durations, total_time, params, substeps, 1e-9, starts, seed, objective="gait", jit=jit)
     d = spec.target - spec.x0
     d = d / np.linalg.norm(d)
-    prob = transcription(system, spec.shape)
-    P = _parameters(prob, spec, budget=b, direction=d)
+    prob = transcription(system, _program_shape(spec.shape))
+    # the length budget B as the budget B²/T of the effort with free durations (see _program_shape)
+    P = _parameters(prob, spec, budget=b * b / spec.total_time if spec.shape.cost == "length" else b, direction=d)
     rng = np.random.default_rng(seed)
     radius = _budget_radius(spec, b)
     initial = ([_resample(start, spec.shape.segments)] if start is not None else []) + [
@@ -449,7 +512,9 @@ def _synthesized(system: DriftlessSystem, spec: OptimalSpec) -> np.ndarray | Non
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            res = synthesize(system, spec.x0, d / np.linalg.norm(d), float(np.linalg.norm(d)), params=spec.params)
+            # only a start (resampled to K segments next): a loose refinement and tolerance suffice
+            res = synthesize(system, spec.x0, d / np.linalg.norm(d), float(np.linalg.norm(d)), params=spec.params,
+                             tol=1e-3, rtol=1e-8, atol=1e-12, jit=spec.shape.jit)
     except Exception:  # noqa: BLE001 - no synthesized start: random loops instead
         return None
     return _resample(res.stroke, spec.shape.segments)
@@ -496,15 +561,45 @@ def _solve_from(prob: Transcription, spec: OptimalSpec, W0: np.ndarray, P: np.nd
     lbx = np.full(prob.nz, -np.inf)
     if prob.nt:
         lbx[-prob.nt:] = 1e-6 * spec.total_time / spec.shape.segments if spec.shape.cost != "time" else 1e-9
-    z, stats = prob.solve(z0, P, lbx)
+    z, stats, duals = prob.solve(z0, P, lbx)
+    if stats.get("success"):
+        z, stats = _escape_saddles(prob, z, stats, duals, P, lbx)
     reached = float(prob.cost_function(z, P)) if np.all(np.isfinite(z)) else math.nan
     if not stats.get("success"):
         stats.setdefault("return_status", "failure")
     return z, start_cost, reached if stats.get("success") else math.nan, stats
 
 
+def _escape_saddles(prob: Transcription, z: np.ndarray, stats: dict, duals: dict, P: np.ndarray,
+                    lbx: np.ndarray) -> tuple[np.ndarray, dict]:
+    """Leave KKT points that are not minima: while the reduced Hessian has a negative eigenvalue, restart IPOPT
+    from both sides along its direction and keep the lower objective (at most :data:`_SADDLE_ROUNDS` rounds)."""
+    nw = prob.m * prob.shape.segments
+    for _ in range(_SADDLE_ROUNDS):
+        smallest, scale, v = prob.curvature(z, P, duals)
+        if not smallest < -1e-6 * scale:
+            break
+        step = 0.1 * max(float(np.linalg.norm(z[:nw])), 1e-3) / max(float(np.linalg.norm(v[:nw])), 1e-3)
+        best = None
+        for sign in (1.0, -1.0):
+            zt, st, du = prob.solve(z + sign * step * v, P, lbx)
+            if st.get("success") and du["f"] < duals["f"] - 1e-9 * max(1.0, abs(duals["f"])) and (
+                    best is None or du["f"] < best[2]["f"]):
+                best = (zt, st, du)
+        if best is None:
+            break
+        z, stats, duals = best
+        stats["saddles_left"] = stats.get("saddles_left", 0) + 1
+    return z, stats
+
+
 def _durations(spec: OptimalSpec, prob: Transcription, W: np.ndarray, tv: np.ndarray, P: np.ndarray) -> np.ndarray:
     K = spec.shape.segments
+    if spec.shape.cost == "length":  # the length ignores the durations
+        lengths = np.linalg.norm(W, axis=0)
+        if spec.shape.durations == "free" and lengths.sum() > 0:  # constant speed along the path
+            return np.maximum(spec.total_time * lengths / lengths.sum(), 1e-12 * spec.total_time)
+        return np.full(K, spec.total_time / K)
     if prob.nt == K:
         return np.maximum(np.asarray(tv, dtype=float), 1e-12)
     if prob.nt == 1:
@@ -582,6 +677,24 @@ def _polish(system: DriftlessSystem, prob: Transcription, spec: OptimalSpec, W: 
     if error > spec.tol:
         msg = f"the re-simulated end state misses the target by {error:.2e} (relative) > tol = {spec.tol:g}"
     return W, steps, final, error, msg
+
+
+def _unpolished(system: DriftlessSystem, spec: OptimalSpec, W: np.ndarray) -> tuple[np.ndarray, int, np.ndarray, float, str]:
+    """The re-simulated end state of ``W`` and its error, without Newton steps (the same tuple as :func:`_polish`)."""
+    final = np.full(system.dimension, np.nan)
+    if not np.all(np.isfinite(W)):
+        return W, 0, final, math.inf, "the program returned no finite solution"
+    try:
+        final = _resimulate(system, spec, Stroke(np.ones(W.shape[1]), W.T, system.field_names)).final
+    except (SimulationError, ValidityError) as exc:
+        return W, 0, final, math.inf, f"the re-simulated stroke fails: {exc}"
+    fixed = np.flatnonzero(spec.shape.fixed)
+    if not fixed.size:
+        return W, 0, final, 0.0, ""
+    scale = float(np.linalg.norm(spec.target[fixed] - spec.x0[fixed])) or 1.0
+    error = float(np.linalg.norm(spec.target[fixed] - final[fixed])) / scale
+    msg = f"the re-simulated end state misses the target by {error:.2e} (relative)" if error > spec.tol else ""
+    return W, 0, final, error, msg
 
 
 def _active_bounds(prob: Transcription, spec: OptimalSpec, W: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:

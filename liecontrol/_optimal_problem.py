@@ -27,6 +27,7 @@ bounds, budget, direction) is a parameter of the program, so one compiled
 
 from __future__ import annotations
 
+import math
 from collections import OrderedDict
 from dataclasses import dataclass
 from typing import Any
@@ -39,13 +40,18 @@ from ._quiet import quiet_native_stderr
 from ._system import DriftlessSystem
 from ._threads import SYMBOLIC_LOCK, casadi_name
 
-__all__ = ["COSTS", "ProblemShape", "Transcription", "transcription", "state_conditions", "SMOOTHING"]
+__all__ = ["COSTS", "ProblemShape", "Transcription", "transcription", "state_conditions", "SMOOTHING", "STEP_LIMIT"]
 
 COSTS = ("length", "effort", "time", "metric")
 """The named costs; a callable ``cost(x, u) -> SX`` (a running cost density) is the fifth kind."""
 
 SMOOTHING = 1e-9
 """The norm ``|w|`` of the length cost is smoothed as ``sqrt(|w|² + SMOOTHING²) − SMOOTHING`` (differentiable at 0)."""
+
+STEP_LIMIT = 1.0
+"""Largest ``|w_i|`` per Runge–Kutta step: every segment displacement is bounded by ``STEP_LIMIT · substeps`` in
+the programs, so that the optimiser cannot exploit the integrator's error on huge steps (a solution at that bound
+is reported: raise ``substeps``)."""
 
 _CACHE_SIZE = 8
 
@@ -78,8 +84,9 @@ class ProblemShape:
         Minimise the cost to reach the target, or maximise the displacement along
         a direction with the cost bounded (closed strokes).
     jit : bool
-        The segment integrator and its Jacobian compiled to native code; IPOPT then
-        uses a limited-memory Hessian (native code has first derivatives only).
+        Native code: the segment integrator and its Jacobian (the start program and the
+        polish), and the full program's exact Hessian of the Lagrangian, constraint
+        Jacobian and gradient (:meth:`Transcription._native_solver`).
     """
 
     segments: int
@@ -185,7 +192,10 @@ class Transcription:
 
             compiled = native(seg, jacobian=True)
         self.native = compiled is not None
-        seg_nlp = compiled if compiled is not None else seg
+        # native code has first derivatives only: it serves the start program and the polish, while the full
+        # program keeps the virtual machine for its exact Hessian (a limited-memory one stalls on it)
+        self._seg_first = compiled if compiled is not None else seg
+        self._start_solver: ca.Function | None = None
         np_ = system.params.numel()
         # parameters
         P = ca.MX.sym("P", 2 * n + np_ + 2 + 2 * nb + m + 1 + n)
@@ -203,7 +213,7 @@ class Transcription:
         else:
             taus = ca.repmat(T / K, 1, K)
         starts = ca.horzcat(x0, X[:, :-1])
-        nodes, integrals = seg_nlp.map(K)(starts, W, taus, ca.repmat(pm, 1, K))
+        nodes, integrals = seg.map(K)(starts, W, taus, ca.repmat(pm, 1, K))
         ends = nodes[:, [(k + 1) * S - 1 for k in range(K)]]
         g, lbg, ubg = [], [], []  # lbg/ubg as MX expressions of the parameters
 
@@ -254,17 +264,19 @@ class Transcription:
             "ipopt.acceptable_tol": 1e-7,
             "ipopt.max_iter": 300,
             "ipopt.bound_relax_factor": 0.0,  # bounds and margins hold exactly at the solution, not to 1e-8
+            "ipopt.mu_init": 1e-3,  # the starts are near-optimal interior points (IPOPT's 0.1 sends them wandering)
             "error_on_fail": False,
         }
-        if self.native:
-            opts["ipopt.hessian_approximation"] = "limited-memory"
-        self.solver = ca.nlpsol(f"{casadi_name(system.name)}_optimal", "ipopt", nlp, opts)
+        name = f"{casadi_name(system.name)}_optimal"
+        self.solver = ca.nlpsol(name, "ipopt", nlp, opts)
+        if shape.jit and compiled is not None:
+            self.solver = self._native_solver(name, nlp, opts) or self.solver
         # the end state of single shooting from x0 (the polish's Jacobian)
         wk = ca.MX.sym("w", m, K)
         xk = x0
         path = []
         for k in range(K):
-            nodes_k = seg(xk, wk[:, k], 1.0, pm)[0]
+            nodes_k = self._seg_first(xk, wk[:, k], 1.0, pm)[0]
             path.append(nodes_k)
             xk = nodes_k[:, S - 1]
         self.end_function = ca.Function("end", [wk, P], [xk, ca.jacobian(xk, ca.vec(wk))])
@@ -274,6 +286,94 @@ class Transcription:
             self.bounded_nodes_function = ca.Function("bounded_nodes", [wk, P], [along, ca.jacobian(along, ca.vec(wk))])
         else:
             self.bounded_nodes_function = None
+
+    def _native_solver(self, name: str, nlp: dict[str, Any], opts: dict[str, Any]) -> ca.Function | None:
+        """The program with its Hessian of the Lagrangian, constraint Jacobian and gradient compiled to native code
+        (``-O1``: one program of 12 segments of the Purcell swimmer compiles in about a minute, once per machine;
+        then its derivatives run about twice as fast as on the virtual machine). None without a compiler."""
+        from ._compile import native_functions
+
+        keys = ("nlp_hess_l", "nlp_jac_g", "nlp_grad_f")
+        compiled = native_functions([(self.solver.get_function(k), "-O1") for k in keys])
+        if compiled is None:
+            return None
+        hess, jac, grad = compiled
+        return ca.nlpsol(name, "ipopt", nlp, {**opts, "hess_lag": hess, "jac_g": jac, "grad_f": grad})
+
+    def _build_start(self) -> ca.Function:
+        """The start program: least effort ``Σ|w_k|²`` by single shooting with a limited-memory Hessian.
+
+        Same end conditions, closure, state bounds and validity margins at the nodes as the full program, but the
+        segment displacements are the only variables and IPOPT needs first derivatives only (a few milliseconds
+        an iteration); its optimum, a constant-speed path, starts the full program close to its optimum.
+        """
+        system, shape = self.system, self.shape
+        n, m, K, S = self.n, self.m, shape.segments, shape.substeps
+        offs = self.param_layout
+        P = ca.MX.sym("P", int(offs[-1]))
+        x0, target, pm, T, margin, lb, ub = (P[offs[i]:offs[i + 1]] for i in range(7))
+        W = ca.MX.sym("W", m, K)
+        x, nodes = x0, []
+        for k in range(K):
+            nodes_k = self._seg_first(x, W[:, k], T / K, pm)[0]
+            nodes.append(nodes_k)
+            x = nodes_k[:, S - 1]
+        nodes = ca.horzcat(*nodes)
+        g, lbg, ubg = [], [], []
+
+        def add(expr: ca.MX, lo: ca.MX, hi: ca.MX) -> None:
+            g.append(ca.vec(expr))
+            lbg.append(lo)
+            ubg.append(hi)
+
+        idx = [i for i, f in enumerate(shape.fixed) if f]
+        if idx:
+            add(x[idx] - target[idx], ca.MX.zeros(len(idx)), ca.MX.zeros(len(idx)))
+        if shape.closed:
+            add(ca.sum2(W), ca.MX.zeros(m), ca.MX.zeros(m))
+        nn = nodes.shape[1]
+        for j, i in enumerate(shape.bounded):
+            add(nodes[i, :], ca.repmat(lb[j], nn, 1), ca.repmat(ub[j], nn, 1))
+        if shape.validity:
+            conds = list(state_conditions(system).values())
+            vfun = ca.Function("validity", [system.state, system.params], [ca.vertcat(*conds)])
+            values = vfun.map(nn)(nodes, ca.repmat(pm, 1, nn))
+            add(values, ca.repmat(margin, values.numel(), 1), ca.MX.inf(values.numel()))
+        self._start_bounds = ca.Function("start_bounds", [P], [ca.vertcat(*lbg), ca.vertcat(*ubg)])
+        nlp = {"x": ca.vec(W), "p": P, "f": ca.sumsqr(W), "g": ca.vertcat(*g)}
+        opts = {
+            "ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False, "error_on_fail": False,
+            "ipopt.tol": 1e-8, "ipopt.acceptable_tol": 1e-6, "ipopt.max_iter": 300,
+            "ipopt.hessian_approximation": "limited-memory",
+        }
+        return ca.nlpsol(f"{casadi_name(system.name)}_optimal_start", "ipopt", nlp, opts)
+
+    def start(self, W0: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, dict[str, Any]]:
+        """The least-effort segment displacements from ``W0`` (:meth:`_build_start`; built on first use).
+
+        Parameters
+        ----------
+        W0 : numpy.ndarray, shape (m, K)
+            Initial segment displacements.
+        P : numpy.ndarray
+            Parameters (:meth:`parameters`).
+
+        Returns
+        -------
+        W : numpy.ndarray, shape (m, K)
+        stats : dict
+            IPOPT's statistics.
+        """
+        if self._start_solver is None:
+            with SYMBOLIC_LOCK:
+                self._start_solver = self._build_start()
+        lbg, ubg = (np.asarray(v, dtype=float).ravel() for v in self._start_bounds(P))
+        lim = self.step_limit
+        w0 = np.clip(np.asarray(W0, dtype=float).ravel(order="F"), -lim, lim)
+        with quiet_native_stderr():
+            sol = self._start_solver(x0=w0, p=P, lbg=lbg, ubg=ubg, lbx=-lim, ubx=lim)
+        W = np.asarray(sol["x"], dtype=float).reshape(self.m, self.shape.segments, order="F")
+        return W, dict(self._start_solver.stats())
 
     @staticmethod
     def _cost(shape: ProblemShape, W: ca.MX, taus: ca.MX, integrals: ca.MX, tv: ca.MX) -> ca.MX:
@@ -357,7 +457,13 @@ class Transcription:
         tv = taus0 if nt == K else (np.array([taus0.sum()]) if nt == 1 else np.zeros(0))
         return np.concatenate([W0.ravel(order="F"), X.ravel(order="F"), tv])
 
-    def solve(self, z0: np.ndarray, P: np.ndarray, lbx: np.ndarray | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+    @property
+    def step_limit(self) -> float:
+        """The bound of every ``|w_k,i|``: :data:`STEP_LIMIT` times the Runge–Kutta steps per segment."""
+        return STEP_LIMIT * self.shape.substeps
+
+    def solve(self, z0: np.ndarray, P: np.ndarray, lbx: np.ndarray | None = None
+              ) -> tuple[np.ndarray, dict[str, Any], dict[str, Any]]:
         """Run IPOPT from ``z0``.
 
         Parameters
@@ -374,12 +480,76 @@ class Transcription:
         z : numpy.ndarray, shape (nz,)
         stats : dict
             IPOPT's statistics (``return_status``, ``iter_count``, ``success``, times).
+        duals : dict
+            ``f`` (the objective), the multipliers ``lam_g`` and ``lam_x`` and the variable bounds ``lbx``,
+            ``ubx`` (for :meth:`curvature`).
         """
         lbg, ubg = (np.asarray(v, dtype=float).ravel() for v in self.g_bounds(P))
-        lo = np.full(self.nz, -np.inf) if lbx is None else lbx
+        lo = np.full(self.nz, -np.inf) if lbx is None else np.array(lbx, dtype=float)
+        hi = np.full(self.nz, np.inf)
+        nw = self.m * self.shape.segments
+        lo[:nw] = np.maximum(lo[:nw], -self.step_limit)
+        hi[:nw] = self.step_limit
         with quiet_native_stderr():
-            sol = self.solver(x0=z0, p=P, lbg=lbg, ubg=ubg, lbx=lo, ubx=np.full(self.nz, np.inf))
-        return np.asarray(sol["x"], dtype=float).ravel(), dict(self.solver.stats())
+            sol = self.solver(x0=np.clip(z0, lo, hi), p=P, lbg=lbg, ubg=ubg, lbx=lo, ubx=hi)
+        duals = {"f": float(sol["f"]), "lam_g": np.asarray(sol["lam_g"], dtype=float).ravel(),
+                 "lam_x": np.asarray(sol["lam_x"], dtype=float).ravel(), "lbx": lo, "ubx": hi}
+        return np.asarray(sol["x"], dtype=float).ravel(), dict(self.solver.stats()), duals
+
+    def curvature(self, z: np.ndarray, P: np.ndarray, duals: dict[str, Any]) -> tuple[float, float, np.ndarray]:
+        """Second-order check of a KKT point: the Hessian of the Lagrangian on the null space of the active
+        constraints (equalities, inequalities with a multiplier or at a bound, variables at a bound).
+
+        A negative eigenvalue means a saddle (or a maximum) along that direction: IPOPT's first-order conditions
+        hold there but it is not a minimum (second-order necessary condition, Nocedal & Wright, *Numerical
+        Optimization*, 2nd ed., Thm 12.5).
+
+        Parameters
+        ----------
+        z : numpy.ndarray, shape (nz,)
+            The solution.
+        P : numpy.ndarray
+            Parameters.
+        duals : dict
+            As returned by :meth:`solve`.
+
+        Returns
+        -------
+        smallest : float
+            Smallest eigenvalue of the reduced Hessian (``inf`` when the null space is trivial).
+        scale : float
+            Largest absolute eigenvalue (to judge ``smallest`` relatively), at least 1e-300.
+        direction : numpy.ndarray, shape (nz,)
+            Unit direction of ``smallest`` in the variables.
+        """
+        hess, jac = self.solver.get_function("nlp_hess_l"), self.solver.get_function("nlp_jac_g")
+        lam_g, lam_x = duals["lam_g"], duals["lam_x"]
+        with quiet_native_stderr():
+            H = np.asarray(ca.densify(hess(z, P, 1.0, lam_g)), dtype=float)
+            g, J = (np.asarray(ca.densify(v), dtype=float) for v in jac(z, P))
+        H = H + H.T - np.diag(np.diag(H))  # IPOPT's Hessian is the upper triangle
+        g = g.ravel()
+        lbg, ubg = (np.asarray(v, dtype=float).ravel() for v in self.g_bounds(P))
+
+        def active(lam: np.ndarray, val: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+            tiny = 1e-9 * (1.0 + (np.abs(lam).max() if lam.size else 0.0))
+            near = lambda b: np.isfinite(b) & (np.abs(val - b) <= 1e-8 * (1.0 + np.abs(np.where(np.isfinite(b), b, 0))))  # noqa: E731
+            return (lo == hi) | (np.abs(lam) > tiny) | near(lo) | near(hi)
+
+        rows = [J[active(lam_g, g, lbg, ubg)]]
+        fixed = active(lam_x, z, duals["lbx"], duals["ubx"])
+        rows.append(np.eye(z.size)[fixed])
+        A = np.vstack(rows)
+        if A.shape[0]:
+            _, sv, Vt = np.linalg.svd(A, full_matrices=True)
+            rank = int(np.sum(sv > 1e-10 * max(sv.max(), 1e-300)))
+            Z = Vt[rank:].T
+        else:
+            Z = np.eye(z.size)
+        if not Z.shape[1] or not np.all(np.isfinite(H)):
+            return math.inf, 1.0, np.zeros(z.size)
+        values, vectors = np.linalg.eigh(Z.T @ H @ Z)
+        return float(values[0]), float(max(np.abs(values).max(), 1e-300)), Z @ vectors[:, 0]
 
     def split(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(W (m, K), X (n, K), duration variables)`` of a variable vector.

@@ -223,24 +223,50 @@ def test_time_optimal_heisenberg_eight_segments(heis):
     np.testing.assert_allclose(np.abs(res.stroke.controls), 1.0, atol=1e-6)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "with 4 segments the synthesized start is an axis-aligned square and IPOPT stops there (T = 4·sqrt(|z|/2) = "
-    "0.894 for z = 0.1): a stationary point of the program (turning the square by θ keeps its area and changes the "
-    "time to 4s·max|cos θ|,|sin θ|, stationary at θ = 0) but not a minimum; the 45° square (T = 2·sqrt(|z|) = 0.632) "
-    "is reached from random starts (starts=2), and converged=True is reported for the saddle"))
 def test_time_optimal_heisenberg_four_segments(heis):
-    """The 45° square is a 4-gon, so T* = 2·sqrt(|z|) with 4 segments too (Wulff inequality, equality case)."""
+    """The 45° square is a 4-gon, so T* = 2·sqrt(|z|) with 4 segments too (Wulff inequality, equality case).
+
+    The synthesized start is the axis-aligned square, a KKT point of the program (T = 4·sqrt(|z|/2) = 0.894 for
+    z = 0.1): turning it by θ keeps its area and changes the time to 4s·max(|cos θ|, |sin θ|), a maximum at
+    θ = 0. The second-order check (reduced Hessian of the Lagrangian) sees the negative curvature and restarts
+    IPOPT along it."""
     res = optimal_stroke(heis, [0, 0, 0], [0, 0, 0.1], segments=4, cost="time", input_bounds=1.0)
+    assert res.converged, res.message
     assert res.cost == pytest.approx(2 * math.sqrt(0.1), rel=1e-6)
+
+
+def test_axis_square_is_a_saddle_of_the_time_program(heis):
+    """The reduced Hessian at the axis-aligned square (the KKT point IPOPT reaches from the synthesized start)
+    has a negative eigenvalue, and at the 45° square none (a strict local minimum up to the symmetries)."""
+    from liecontrol._optimal import _escape_saddles, _initial_strokes, _parameters, _taus0
+    from liecontrol._optimal_problem import transcription
+    from liecontrol._optimal_spec import OptimalSpec
+
+    spec = OptimalSpec.make(heis, [0, 0, 0], [0, 0, 0.1], None, None, 4, "time", None, None, 1.0, None, "equal",
+                            None, None, 1, 1e-9, 1, 0, objective="stroke")
+    prob = transcription(heis, spec.shape)
+    P = _parameters(prob, spec)
+    s = math.sqrt(0.1)
+    W0 = _initial_strokes(heis, spec, None)[0]  # synthesize's commutator: the axis square, Δz = 2·area = 0.1
+    assert np.allclose(np.abs(W0).max(axis=0), math.sqrt(0.05), rtol=1e-6)
+    lbx = np.full(prob.nz, -np.inf)
+    lbx[-prob.nt:] = 1e-9
+    z, stats, duals = prob.solve(prob.initial(W0, _taus0(spec, W0), P), P, lbx)
+    assert stats["success"] and duals["f"] == pytest.approx(4 * math.sqrt(0.05), rel=1e-6)
+    smallest, scale, _ = prob.curvature(z, P, duals)
+    assert smallest < -1e-3 * scale
+    z2, _ = _escape_saddles(prob, z, stats, duals, P, lbx)
+    _, _, duals2 = prob.solve(z2, P, lbx)
+    assert duals2["f"] == pytest.approx(2 * s, rel=1e-6)  # the 45° square: T = 2·sqrt(|z|)
+    assert prob.curvature(z2, P, duals2)[0] >= -1e-6 * prob.curvature(z2, P, duals2)[1]
 
 
 def test_time_optimal_heisenberg_four_segments_with_starts(heis):
-    """With a second (random) start the 45° square is found: T = 2·sqrt(|z|) (Wulff), the axis square remains
-    among the start costs (4·sqrt(|z|/2))."""
+    """With a second (random) start, every start ends on the 45° square: T = 2·sqrt(|z|) (Wulff)."""
     res = optimal_stroke(heis, [0, 0, 0], [0, 0, 0.1], segments=4, cost="time", input_bounds=1.0, starts=2)
     assert res.converged, res.message
     assert res.cost == pytest.approx(2 * math.sqrt(0.1), rel=1e-6)
-    assert max(res.start_costs) == pytest.approx(4 * math.sqrt(0.05), rel=1e-6)
+    assert all(c == pytest.approx(2 * math.sqrt(0.1), rel=1e-6) for c in res.start_costs)
 
 
 def test_callable_cost_reproduces_effort(uni):
@@ -523,6 +549,23 @@ def test_results_serialise_and_summarise(heis):
     assert len(gait.history) >= 1 and -gait.history[-1] == pytest.approx(gait.displacement, rel=1e-6)
 
 
+@pytest.mark.skipif(__import__("liecontrol._compile", fromlist=["compiler"]).compiler() is None,
+                    reason="no C compiler")
+def test_jit_solves_the_same_program(tmp_path, monkeypatch):
+    """``jit=True`` (native segment integrator, and the program's Hessian of the Lagrangian, constraint Jacobian
+    and gradient compiled) reaches the same optimum as the virtual machine: the regular octagon of area 0.15,
+    perimeter sqrt(4K·tan(π/K)·A) (isoperimetric inequality for K-gons), for the length and the effort."""
+    monkeypatch.setenv("LIECONTROL_CACHE", str(tmp_path))
+    sysm = HEISENBERG.build()
+    for cost in ("length", "effort"):
+        vm = optimal_stroke(sysm, [0, 0, 0], [0, 0, 0.3], segments=8, cost=cost)
+        nat = optimal_stroke(sysm, [0, 0, 0], [0, 0, 0.3], segments=8, cost=cost, jit=True)
+        assert vm.converged and nat.converged, nat.message
+        assert nat.cost == pytest.approx(vm.cost, rel=1e-8)
+    assert nat.cost == pytest.approx(kgon_length(8, 0.15) ** 2 / 8, rel=1e-6)  # effort at T = 8: L²/T
+    assert any(tmp_path.glob("*nlp_hess_l*.so"))  # the Hessian of the program was compiled
+
+
 def test_compiled_program_is_reused():
     """A second call with other numbers (target, size, total time) reuses the compiled program: the cache
     ``evaluator.memo("optimal_transcriptions")`` does not grow; another structure adds its programs."""
@@ -539,7 +582,9 @@ def test_compiled_program_is_reused():
     assert r2.cost == pytest.approx(kgon_length(8, 0.1), rel=1e-6)
     assert len(cache) == before and all(any(e is v for v in cache.values()) for e in entries)
     optimal_stroke(sysm, [0, 0, 0], [0, 0, 0.1], segments=9)
-    assert len(cache) == before + 2  # the length program of 9 segments and the effort program that starts it
+    # the length program of 9 segments (solved as the effort with free durations; its start program is a
+    # part of the same transcription)
+    assert len(cache) == before + 1
 
 
 def test_non_convergence_warns_and_is_not_silent(heis):
