@@ -53,8 +53,6 @@ from ._system import DriftlessSystem
 
 __all__ = ["optimal_stroke", "optimal_gait", "DEFAULT_SUBSTEPS"]
 
-DEFAULT_SUBSTEPS = 4
-"""Runge–Kutta steps per segment inside the program (the result is re-simulated and polished regardless)."""
 
 _RESIM_RTOL, _RESIM_ATOL = 1e-12, 1e-14
 _POLISH_ITER = 8
