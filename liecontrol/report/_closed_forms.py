@@ -140,10 +140,13 @@ def mentioned_names(values: Iterable[Any], known: Iterable[str]) -> set[str]:
     out: set[str] = set()
     for value in values:
         if isinstance(value, str):
+            from ..symbolic import parse_expression  # user text never runs as Python
+            from .._errors import SymbolicError
+
             try:
-                expr = sp.parse_expr(value, local_dict=dict(local))
-            except Exception as exc:  # noqa: BLE001 - any parse failure is bad input
-                raise InvalidInputError(f"cannot parse {value!r} as an expression ({exc})") from None
+                expr = parse_expression(value, "expression", local, real=False)
+            except SymbolicError as exc:
+                raise InvalidInputError(str(exc)) from None
         elif isinstance(value, sp.Basic):
             expr = value
         else:

@@ -13,6 +13,8 @@ One concept per module:
   of closed forms and of exact rank decisions, :func:`rational_values`);
 - ``_spec``: what the caller asks of a closed form, read (values, the
   keep-spec :func:`normalise_keep`, :func:`apply_parametrisation`);
+- ``_parse``: :func:`parse_expression`, the restricted reader of user text
+  (numbers, names, arithmetic and a whitelist of functions; never Python);
 - ``_timelimit``: computations under a time budget in a child process;
 - ``_closed_form``: :func:`closed_form` and :class:`ClosedForm`;
 - ``_locus``: :func:`closed_form_locus` (where a closed form vanishes, roots
@@ -79,6 +81,7 @@ from ._sympy import SympySystem as SympySystem
 from ._sympy import bracket_sympy as bracket_sympy
 from ._sympy import system_to_sympy as system_to_sympy
 from ._sympy import to_sympy as to_sympy
+from ._parse import parse_expression as parse_expression
 
 __all__ = [
     "to_sympy",
@@ -101,6 +104,7 @@ __all__ = [
     "normalise_keep",
     "split_top",
     "apply_parametrisation",
+    "parse_expression",
     "Decision",
     "exact_ranks",
     "certify_minor",

@@ -526,7 +526,10 @@ class ExactField:
 
     def from_expr(self, e: Any, resolve: Callable[[sp.Symbol], Any]) -> Any:
         """A SymPy expression (of symbols resolved by ``resolve``) as an exact value."""
-        e = sp.sympify(e)
+        if not isinstance(e, sp.Basic):  # numbers only: sympify would evaluate a string as Python
+            if isinstance(e, str) or isinstance(e, bool) or not isinstance(e, (int, float)):
+                raise SymbolicError(f"expected a SymPy expression or a number, got {type(e).__name__}")
+            e = sp.Integer(e) if isinstance(e, int) else sp.Float(e)
         if e.is_Rational:
             return QQ(int(e.p), int(e.q))
         if e.is_Float:

@@ -20,6 +20,7 @@ import sympy as sp
 from .._errors import SymbolicError
 from .._system import DriftlessSystem
 from ._algorithm import exact_rational
+from ._parse import parse_expression
 
 __all__ = ["KeepItem", "apply_parametrisation", "normalise_keep", "parse_value", "split_top"]
 
@@ -31,7 +32,9 @@ def parse_value(value: Any, what: str, names: Mapping[str, sp.Symbol]) -> sp.Exp
     ----------
     value : number, str or sympy.Basic
         A number (read exactly, floats by their shortest decimal), a string
-        parsed by :func:`sympy.parse_expr`, or a SymPy expression.
+        read by :func:`liecontrol.symbolic._parse.parse_expression` (numbers,
+        names, arithmetic and a whitelist of functions; never evaluated as
+        Python), or a SymPy expression.
     what : str
         Its name in error messages (e.g. ``"`at`['y']"``).
     names : mapping of str to sympy.Symbol
@@ -50,10 +53,7 @@ def parse_value(value: Any, what: str, names: Mapping[str, sp.Symbol]) -> sp.Exp
     if isinstance(value, sp.Basic):
         expr = value
     elif isinstance(value, str):
-        try:
-            expr = sp.parse_expr(value, local_dict=dict(names))
-        except Exception as exc:  # noqa: BLE001 - any parse failure is bad input
-            raise SymbolicError(f"{what}: cannot parse {value!r} as a SymPy expression ({exc})") from None
+        expr = parse_expression(value, what, names)  # restricted grammar: user text never runs as Python
     else:
         return sp.Rational(*exact_rational(value, what).as_integer_ratio())
     # every free symbol as a real symbol of the same name
@@ -229,5 +229,7 @@ def apply_parametrisation(system: DriftlessSystem, keep: Any, params: Mapping[st
     values = {sp.Symbol(k): sp.nsimplify(v) for k, v in symbols.items() if k not in kept}
     for param, expr in dict(spec.get("params", {})).items():
         if param in system.param_names and param not in out:
-            out[param] = str(sp.sympify(expr, locals={k: sp.Symbol(k) for k in symbols}).xreplace(values))
+            value = expr if isinstance(expr, sp.Basic) else parse_expression(
+                str(expr), f"the parametrisation of {param!r}", {k: sp.Symbol(k) for k in symbols}, real=False)
+            out[param] = str(value.xreplace(values))
     return out

@@ -18,12 +18,14 @@ from fractions import Fraction
 from typing import Any
 
 import casadi as ca
+import numpy as np
 import sympy as sp
 
 from .._checks import check_system
 from .._errors import SymbolicError, UnsupportedOperationError
 from .._system import DriftlessSystem
 from .._words import parse_word
+from ._parse import parse_expression
 from ._algorithm import Algorithm, algorithm, as_sx, exact_rational, op_name, recognise_constant, run_algorithm
 
 __all__ = [
@@ -171,6 +173,13 @@ class _SympyBackend:
         return fn(*args)
 
 
+def _number(value: Any, what: str) -> sp.Expr:
+    """A non-string, non-SymPy value of ``symbols``: a real number (never ``sympify``, which evaluates text)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise SymbolicError(f"{what} must be a SymPy expression, a string or a number, got {type(value).__name__}")
+    return sp.Integer(int(value)) if isinstance(value, (int, np.integer)) else sp.Float(float(value))
+
+
 def _symbol_lookup(syms: list[ca.SX], symbols: Mapping[Any, Any] | None) -> list[sp.Expr]:
     by_hash: dict[int, Any] = {}
     by_name: dict[str, Any] = {}
@@ -178,7 +187,9 @@ def _symbol_lookup(syms: list[ca.SX], symbols: Mapping[Any, Any] | None) -> list
         if not isinstance(symbols, Mapping):
             raise SymbolicError("`symbols` must be a mapping from SX symbols or their names to SymPy expressions")
         for key, value in symbols.items():
-            target = value if isinstance(value, sp.Basic) else sp.sympify(value)
+            target = value if isinstance(value, sp.Basic) else (
+                parse_expression(value, f"`symbols`[{key!r}]", real=False) if isinstance(value, str)
+                else _number(value, f"`symbols`[{key!r}]"))
             if isinstance(key, ca.SX):
                 if not key.is_symbolic() or key.numel() != 1:
                     raise SymbolicError(f"`symbols` key {key} must be a scalar SX symbol")
