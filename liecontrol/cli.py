@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -773,10 +774,24 @@ _COMMANDS = {
 }
 
 
+def _negative_values(argv: Sequence[str]) -> list[str]:
+    """``--size -1e-3`` read as ``--size=-1e-3`` (argparse takes a token that starts with '-' for an option,
+    except plain negative numbers: ``-1,0,0`` and ``-1e-3`` were refused with "expected one argument")."""
+    out: list[str] = []
+    for tok in argv:
+        prev = out[-1] if out else ""
+        if prev.startswith("--") and "=" not in prev and len(prev) > 2 and re.match(r"-(\d|\.\d)", tok):
+            out[-1] = f"{prev}={tok}"
+        else:
+            out.append(tok)
+    return out
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; return the exit status."""
     parser = _build_parser()
-    debug = "--debug" in (sys.argv[1:] if argv is None else list(argv))
+    argv = _negative_values(sys.argv[1:] if argv is None else list(argv))
+    debug = "--debug" in argv
     try:
         args = parser.parse_args(argv)
         status = _COMMANDS[args.command](args)  # None, or a status (optimize: 1 when not converged)

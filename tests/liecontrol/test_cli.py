@@ -344,3 +344,17 @@ def test_jit_flag_gives_the_same_rank_report(capsys, tmp_path, monkeypatch):
     assert code == 0, err
     a, b = json.loads(plain), json.loads(native)
     assert a["growth_vector"] == b["growth_vector"] == [2, 3] and a["spanning"] == b["spanning"]
+
+
+def test_negative_option_values_are_values(capsys):
+    """``--direction -1,0,0`` and ``--size -1e-2`` are values, not options (argparse alone refused them with
+    "expected one argument"); the stroke moves the other way: the end state is x0 - 1e-2·e_z."""
+    code, out, err = run(capsys, "optimize", "heisenberg", "--direction", "0,0,1", "--size", "-1e-2",
+                         "--segments", "4", "--format", "json")
+    assert code == 0, err
+    d = json.loads(out)
+    assert d["target"][2] == pytest.approx(-1e-2)
+    code, out, err = run(capsys, "optimize", "heisenberg", "--direction", "-1,0,0", "--size", "1e-2",
+                         "--segments", "4", "--format", "json")
+    assert code == 0, err
+    assert json.loads(out)["target"][0] == pytest.approx(-1e-2)
