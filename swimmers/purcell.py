@@ -63,7 +63,8 @@ def purcell(
     L, lam : float, optional
         The paper's parametrisation: outer links ``L``, central ``lam·L``.
     L_m, L_0, L_p : float, optional
-        Individual default lengths (override ``L``/``lam``). Default 1.
+        Individual default lengths. Default 1. Giving ``L_0`` with ``lam``, or ``L_m``/``L_p`` with ``L``, is
+        an error (both would set the same link).
     r, mu, ratio : float, optional
         Defaults of the drag law's parameters (thickness 0.01, viscosity 1,
         ``C_par/C_perp`` 1/2 for the free law).
@@ -77,6 +78,14 @@ def purcell(
         parameters ``L_m, L_0, L_p`` and the drag law's; default point
         ``(0, 2, 0, 0, 0)`` (the paper's numerical experiments).
     """
+    for short, long_names in (("lam", ("L_0",)), ("L", ("L_m", "L_p"))):
+        given = [nm for nm, v in (("lam", lam), ("L", L), ("L_m", L_m), ("L_0", L_0), ("L_p", L_p))
+                 if v is not None and nm in long_names]
+        if (lam if short == "lam" else L) is not None and given:
+            raise ParameterError(
+                f"`{short}` and `{given[0]}` both set the length of a link; give one of them (`L`, `lam` are the "
+                "paper's parametrisation L_m = L_p = L, L_0 = lam·L)"
+            )
     lengths = paper_lengths(1.0 if L is None else L, 1.0 if lam is None else lam)
     for key, value in (("L_m", L_m), ("L_0", L_0), ("L_p", L_p)):
         if value is not None:

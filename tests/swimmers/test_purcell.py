@@ -546,3 +546,20 @@ def test_metadata_draws_the_links(exact):
     # the left tip: hinge (−0.5, 2) minus L_m (cos 0.5, sin 0.5)
     np.testing.assert_allclose(xy[0], [-0.5 - 2 * np.cos(0.5), 2 - 2 * np.sin(0.5)], atol=1e-14)
     np.testing.assert_allclose(xy[1:], [[-0.5, 2], [0.5, 2], [1.5, 2]], atol=1e-14)
+
+
+@pytest.mark.parametrize("kwargs", [dict(lam=1.2, L_0=3.0), dict(L=2.0, L_m=1.0), dict(L=2.0, L_p=1.0)])
+def test_conflicting_lengths_are_an_error(kwargs):
+    """``lam`` with ``L_0`` (or ``L`` with ``L_m``/``L_p``) set the same link twice: a ParameterError naming both,
+    never one silently ignored."""
+    from liecontrol import ParameterError
+
+    with pytest.raises(ParameterError, match="both set the length"):
+        purcell("wall", **kwargs)
+
+
+def test_cli_conflicting_lengths_exit_2(capsys):
+    from liecontrol.cli import main
+
+    assert main(["rank", "purcell-wall", "--param", "lam=1.2", "--param", "L_0=3"]) == 2
+    assert "both set the length" in capsys.readouterr().err
