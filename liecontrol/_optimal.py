@@ -44,7 +44,7 @@ import numpy as np
 
 from ._checks import check_positive, check_system
 from ._errors import InvalidInputError, SimulationError, ValidityError
-from ._optimal_problem import ProblemShape, Transcription, state_conditions, transcription
+from ._optimal_problem import ProblemShape, Transcription, transcription, validity_function
 from ._simulate import simulate
 from ._stroke import Stroke
 from ._optimal_result import OptimalGaitResult, OptimalStrokeResult
@@ -744,17 +744,10 @@ def _path_margins(system: DriftlessSystem, spec: OptimalSpec, stroke: Stroke) ->
 
 def _validity_values(system: DriftlessSystem, path: np.ndarray, params: Any) -> tuple[np.ndarray, list[str]]:
     """The state-dependent validity conditions along ``path`` ``(M, n)``: values ``(rows, M)`` and each row's name."""
-    import casadi as ca
-
-    cache = system.evaluator.memo("optimal_validity", dict)
-    if "fn" not in cache:
-        conds = state_conditions(system)
-        cols = list(conds.values())
-        cache["names"] = [name for name, col in conds.items() for _ in range(col.numel())]
-        cache["fn"] = ca.Function("validity", [system.state, system.params], [ca.vertcat(*cols)])
+    fn, names = validity_function(system)
     pmat, _ = system.param_matrix(params)
-    out = cache["fn"].map(path.shape[0])(path.T, np.repeat(pmat, path.shape[0], axis=1))
-    return np.asarray(out), cache["names"]
+    out = fn.map(path.shape[0])(path.T, np.repeat(pmat, path.shape[0], axis=1))
+    return np.asarray(out), names
 
 
 def _cost_of(prob: Transcription, spec: OptimalSpec, stroke: Stroke, W: np.ndarray, tv: np.ndarray, P: np.ndarray) -> float:

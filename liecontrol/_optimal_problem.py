@@ -40,7 +40,8 @@ from ._quiet import quiet_native_stderr
 from ._system import DriftlessSystem
 from ._threads import SYMBOLIC_LOCK, casadi_name
 
-__all__ = ["COSTS", "ProblemShape", "Transcription", "transcription", "state_conditions", "SMOOTHING", "STEP_LIMIT"]
+__all__ = ["COSTS", "ProblemShape", "Transcription", "transcription", "state_conditions", "SMOOTHING", "STEP_LIMIT",
+           "validity_function", "node_validity"]
 
 COSTS = ("length", "effort", "time", "metric")
 """The named costs; a callable ``cost(x, u) -> SX`` (a running cost density) is the fifth kind."""
@@ -233,10 +234,7 @@ class Transcription:
         for j, i in enumerate(shape.bounded):  # state bounds at every node
             add(nodes[i, :], ca.repmat(lb[j], nodes.shape[1], 1), ca.repmat(ub[j], nodes.shape[1], 1))
         if shape.validity:
-            conds = list(state_conditions(system).values())
-            vfun = ca.Function("validity", [system.state, system.params], [ca.vertcat(*conds)])
-            nn = nodes.shape[1]
-            values = vfun.map(nn)(nodes, ca.repmat(pm, 1, nn))
+            values = node_validity(system, nodes, pm)
             add(values, ca.repmat(margin, values.numel(), 1), ca.inf)
         if shape.input_bounded:
             bt = ca.repmat(ubnd, 1, K) * ca.repmat(taus, m, 1)  # |w_k,i| ≤ b_i τ_k
@@ -335,9 +333,7 @@ class Transcription:
         for j, i in enumerate(shape.bounded):
             add(nodes[i, :], ca.repmat(lb[j], nn, 1), ca.repmat(ub[j], nn, 1))
         if shape.validity:
-            conds = list(state_conditions(system).values())
-            vfun = ca.Function("validity", [system.state, system.params], [ca.vertcat(*conds)])
-            values = vfun.map(nn)(nodes, ca.repmat(pm, 1, nn))
+            values = node_validity(system, nodes, pm)
             add(values, ca.repmat(margin, values.numel(), 1), ca.MX.inf(values.numel()))
         self._start_bounds = ca.Function("start_bounds", [P], [ca.vertcat(*lbg), ca.vertcat(*ubg)])
         nlp = {"x": ca.vec(W), "p": P, "f": ca.sumsqr(W), "g": ca.vertcat(*g)}
@@ -588,6 +584,35 @@ def state_conditions(system: DriftlessSystem) -> dict[str, ca.SX]:
         if ca.depends_on(col, system.state):
             out[name] = col
     return out
+
+
+def validity_function(system: DriftlessSystem) -> tuple[ca.Function, list[str]]:
+    """``(x, p) -> the state-dependent validity conditions`` as one column, and the condition name of each row
+    (built once per system).
+
+    Parameters
+    ----------
+    system : DriftlessSystem
+        The system.
+
+    Returns
+    -------
+    function : casadi.Function
+    names : list of str
+    """
+    cache = system.evaluator.memo("optimal_validity", dict)
+    if "fn" not in cache:
+        conds = state_conditions(system)
+        cache["names"] = [name for name, col in conds.items() for _ in range(col.numel())]
+        cache["fn"] = ca.Function("validity", [system.state, system.params], [ca.vertcat(*conds.values())])
+    return cache["fn"], cache["names"]
+
+
+def node_validity(system: DriftlessSystem, nodes: ca.MX, pm: ca.MX) -> ca.MX:
+    """The validity conditions at every column of ``nodes`` (``n × N``), for the parameters ``pm``: ``(rows, N)``."""
+    fn, _ = validity_function(system)
+    nn = nodes.shape[1]
+    return fn.map(nn)(nodes, ca.repmat(pm, 1, nn))
 
 
 def _depends_on_known(s: ca.SX, *known: ca.SX) -> bool:
