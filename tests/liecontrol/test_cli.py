@@ -70,12 +70,12 @@ def test_bad_input_exits_2_with_one_line(capsys, argv, match):
 
 
 def test_internal_error_exits_1(capsys, monkeypatch):
-    import liecontrol.cli as cli
+    import liecontrol._cli.info as cli_info
 
     def boom(*a, **k):
         raise RuntimeError("kaput")
 
-    monkeypatch.setattr(cli, "rank_test", boom)
+    monkeypatch.setattr(cli_info, "rank_test", boom)
     code, _, err = run(capsys, "rank", "heisenberg")
     assert code == 1 and "internal error: RuntimeError: kaput" in err and "Traceback" not in err
     with pytest.raises(RuntimeError):

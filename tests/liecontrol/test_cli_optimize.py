@@ -74,7 +74,7 @@ def test_not_converged_exits_1(capsys, tmp_path):
     folder = tmp_path / "figs"
     code, out, err = run(capsys, *HEIS, "--direction", "0,0,1", "--size", "1", "--closed", "--bound", "x=-0.05:0.05",
                          "--bound", "y=-0.05:0.05", "--figures", str(folder))
-    assert code == 1
+    assert code == 3
     assert "WARNING: not converged" in out  # the report is printed
     lines = err.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("liecontrol: error: the optimal stroke did not converge: ")

@@ -1,0 +1,96 @@
+"""Subcommands over a grid of points or parameters: ``sweep`` and ``singular-locus``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from typing import Any
+
+from .._registry import load_system
+from .._stroke import commutator_stroke
+from .common import UsageError, assignments, common_options, emit, jit_option, vary, writable
+
+__all__ = ["register"]
+
+
+def register(sub: Any) -> None:
+    """Add ``sweep`` and ``singular-locus`` to the subparsers ``sub``."""
+    sw = sub.add_parser("sweep", help="rank-test map or stroke displacements over a grid")
+    common_options(sw, formats=("text", "json", "csv"))
+    jit_option(sw)
+    sw.add_argument("--vary", action="append", required=True, metavar="NAME=START:STOP[:N]", help="an axis (repeatable)")
+    sw.add_argument("--depth", type=int, help="bracket depth (default: raise until full rank)")
+    sw.add_argument("--word", metavar="WORD", help="sweep the displacement of this commutator stroke instead")
+    sw.add_argument("--amplitude", type=float, default=0.1, help="commutator amplitude (default 0.1)")
+    sw.add_argument("--plot", metavar="FILE.png", help="also save a plot")
+    sw.add_argument("--workers", type=int, default=None,
+                    help="worker processes (default 0: in this process, batches on one CasADi thread per CPU)")
+
+    lo = sub.add_parser("singular-locus", help="where the rank at a depth drops, on a 1-D or 2-D slice")
+    common_options(lo, formats=("text", "json"))
+    lo.add_argument("--vary", action="append", required=True, metavar="NAME=START:STOP[:N]", help="an axis")
+    lo.add_argument("--depth", type=int, required=True, help="the depth whose rank drop is located")
+
+    sw.set_defaults(run=_cmd_sweep)
+    lo.set_defaults(run=_cmd_locus)
+
+
+def _cmd_sweep(args: argparse.Namespace) -> None:
+    over = vary(args.vary)
+    system = load_system(args.system, **assignments(args.param, "--param"))
+    at = assignments(args.at, "--at")
+    from .._sweep import sweep
+
+    stroke = None
+    if args.word:
+        word, amp = args.word, args.amplitude
+        if "amplitude" in over:
+            stroke = lambda amplitude: commutator_stroke(system, word, amplitude)  # noqa: E731
+        else:
+            stroke = commutator_stroke(system, word, amp)
+    if args.plot:
+        writable(args.plot, "--plot")
+    executor: Any = "auto" if args.workers is None else None
+    if args.workers is not None and args.workers < 0:
+        raise UsageError(f"--workers must be >= 0, got {args.workers}")
+    if args.workers:
+        from concurrent.futures import ProcessPoolExecutor
+
+        executor = ProcessPoolExecutor(args.workers)
+    try:
+        result = sweep(system, over, at=at, stroke=stroke, depth=args.depth, executor=executor, jit=args.jit,
+                       progress=False if args.quiet else None)
+    finally:
+        if executor not in (None, "auto"):
+            executor.shutdown()
+    if args.plot:
+        result.plot(args.plot)
+    if args.format == "csv":
+        if args.output:
+            result.to_csv(writable(args.output, "-o"))
+        else:
+            import io
+
+            buf = io.StringIO()
+            result.to_csv(buf)
+            emit(buf.getvalue(), None)
+        return
+    if args.format == "json":
+        emit(json.dumps(result.to_dict(), indent=2), args.output)
+        return
+    emit(repr(result), args.output)
+
+
+def _cmd_locus(args: argparse.Namespace) -> None:
+    over = vary(args.vary)
+    system = load_system(args.system, **assignments(args.param, "--param"))
+    at = assignments(args.at, "--at")
+    from .._loci import singular_locus
+
+    result = singular_locus(system, over, at=at, depth=args.depth)
+    if args.format == "json":
+        emit(json.dumps(result.to_dict(), indent=2), args.output)
+        return
+    emit(str(result), args.output)
+
+
