@@ -10,6 +10,9 @@ rank tests; a catalog of systems found through the entry-point group
 from ._bases import hall_basis as hall_basis
 from ._bases import lyndon_basis as lyndon_basis
 from ._bases import witt_dimension as witt_dimension
+from ._errors import BudgetError as BudgetError
+from ._errors import ConvergenceError as ConvergenceError
+from ._errors import ConvergenceWarning as ConvergenceWarning
 from ._errors import InvalidInputError as InvalidInputError
 from ._errors import LieControlError as LieControlError
 from ._errors import OptionalDependencyError as OptionalDependencyError
@@ -135,6 +138,9 @@ __all__ = [
     "SimplificationTimeout",
     "SimulationError",
     "SteeringError",
+    "BudgetError",
+    "ConvergenceError",
+    "ConvergenceWarning",
     "SymbolicError",
     "SystemDefinitionError",
     "UnknownSystemError",

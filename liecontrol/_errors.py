@@ -10,7 +10,9 @@ The hierarchy, and what the command line does with each:
 
     - :class:`SystemDefinitionError`, :class:`WordError`, :class:`ParameterError`,
       :class:`UnknownSystemError`, :class:`UnknownPaperError` (also :class:`LookupError`),
-      :class:`ValidityError` (a state outside the model's validity).
+      :class:`ValidityError` (a state outside the model's validity),
+      :class:`BudgetError` (the estimated work is above a documented budget; the message names the
+      estimate and the option that raises the budget).
     - :class:`SymbolicError` — a symbolic computation cannot be done as asked;
       :class:`UnsupportedOperationError` — an operation without an exact counterpart.
     - :class:`OptionalDependencyError` (also an :class:`ImportError`) — an optional
@@ -18,9 +20,19 @@ The hierarchy, and what the command line does with each:
       output that needs none).
 
   - :class:`SimplificationTimeout` (also a :class:`TimeoutError`) — a symbolic
-    computation ran out of its time budget. Exit status 1.
+    computation ran out of its time budget (raise ``timeout``). Exit status 2.
   - :class:`SimulationError`, :class:`SteeringError` (also :class:`RuntimeError`) —
-    a computation failed or did not converge. Exit status 1.
+    a computation failed. Exit status 3.
+  - :class:`ConvergenceError` (also :class:`RuntimeError`) — a result missed its
+    tolerance and the caller asked for an error (``strict=True``) instead of the
+    :class:`ConvergenceWarning`. Exit status 3.
+
+- :class:`ConvergenceWarning` (a :class:`UserWarning`) — a result missed its tolerance;
+  the result is returned all the same and says so (``converged=False``). Turn it into
+  an error with ``strict=True`` where offered, or ``warnings.simplefilter("error",
+  ConvergenceWarning)``.
+
+Any other exception is a bug (exit status 1).
 
 Modules raise these classes only; none defines an exception of its own
 except private, internal signals that never leave their module.
@@ -43,7 +55,13 @@ __all__ = [
     "SimplificationTimeout",
     "SimulationError",
     "SteeringError",
+    "ConvergenceError",
+    "ConvergenceWarning",
+    "BudgetError",
+    "not_converged",
 ]
+
+import warnings
 
 
 class LieControlError(Exception):
@@ -106,6 +124,25 @@ class OptionalDependencyError(InvalidInputError, ImportError):
         super().__init__(message)
 
 
+class BudgetError(InvalidInputError):
+    """The estimated work (words, instructions, bytes, points, steps) is above a documented budget.
+
+    Parameters
+    ----------
+    message : str
+        What was asked and why it is too much; should name the option that raises the budget.
+    estimate : float, optional
+        The estimated amount of work, in the budget's unit.
+    budget : float, optional
+        The budget it exceeds.
+    """
+
+    def __init__(self, message: str, estimate: float | None = None, budget: float | None = None) -> None:
+        self.estimate = estimate
+        self.budget = budget
+        super().__init__(message)
+
+
 class SimplificationTimeout(LieControlError, TimeoutError):
     """A closed form could not be computed and simplified within the time budget (``timeout``)."""
 
@@ -118,3 +155,29 @@ class SteeringError(LieControlError, RuntimeError):
     """Steering cannot make progress (singular point, validity boundary, no convergence)."""
 
 
+
+
+class ConvergenceError(LieControlError, RuntimeError):
+    """A result missed its tolerance and the caller asked for an error (``strict=True``)."""
+
+
+class ConvergenceWarning(UserWarning):
+    """A result missed its tolerance; it is returned all the same, marked ``converged=False``."""
+
+
+def not_converged(message: str, *, strict: bool = False, stacklevel: int = 3) -> None:
+    """Say loudly that a result missed its tolerance: a :class:`ConvergenceWarning`, or with ``strict`` a
+    :class:`ConvergenceError`.
+
+    Parameters
+    ----------
+    message : str
+        What missed which tolerance, by how much, and what may help.
+    strict : bool, default False
+        Raise :class:`ConvergenceError` instead of warning.
+    stacklevel : int, default 3
+        Passed to :func:`warnings.warn` (3: the caller of the function that calls this).
+    """
+    if strict:
+        raise ConvergenceError(message)
+    warnings.warn(message, ConvergenceWarning, stacklevel=stacklevel)

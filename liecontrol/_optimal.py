@@ -43,7 +43,7 @@ from typing import Any
 import numpy as np
 
 from ._checks import check_positive, check_system
-from ._errors import InvalidInputError, SimulationError, ValidityError
+from ._errors import InvalidInputError, SimulationError, ValidityError, not_converged
 from ._optimal_problem import ProblemShape, Transcription, transcription, validity_function
 from ._simulate import simulate
 from ._stroke import Stroke
@@ -237,7 +237,7 @@ def optimal_stroke(
         history=run["history"],
     )
     if not result.converged:
-        warnings.warn(f"optimal_stroke did not converge: {result.message}", UserWarning, stacklevel=2)
+        not_converged(f"optimal_stroke did not converge: {result.message}", stacklevel=3)
     return result
 
 
@@ -471,7 +471,7 @@ def optimal_gait(
         x0=spec.x0,
     )
     if not result.converged:
-        warnings.warn(f"optimal_gait did not converge: {result.message}", UserWarning, stacklevel=2)
+        not_converged(f"optimal_gait did not converge: {result.message}", stacklevel=3)
     return result
 
 
