@@ -58,7 +58,6 @@ __all__ = [
     "ConvergenceError",
     "ConvergenceWarning",
     "BudgetError",
-    "not_converged",
 ]
 
 import warnings

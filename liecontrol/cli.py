@@ -22,7 +22,7 @@ import re
 import sys
 from collections.abc import Sequence
 
-from ._cli import info, maps, paper, strokes
+from ._cli import info, maps, paper, strokes, systems
 from ._cli.common import DEFAULT_TIMEOUT_TEXT, NOT_CONVERGED, Parser, UsageError
 from ._errors import InvalidInputError, LieControlError, SimplificationTimeout, SimulationError, SteeringError
 
@@ -44,7 +44,7 @@ def _build_parser() -> Parser:
     parser.add_argument("--quiet", action="store_true", help="no progress bars")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
     sub.required = True
-    for module in (info, strokes, maps, paper):
+    for module in (systems, info, strokes, maps, paper):
         module.register(sub)
     return parser
 

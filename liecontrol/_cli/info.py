@@ -1,4 +1,4 @@
-"""Subcommands that describe a system: ``systems``, ``rank``, ``brackets`` (numbers or closed forms)."""
+"""Subcommands that test and describe a system at a point: ``rank`` and ``brackets`` (numbers or closed forms)."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ import numpy as np
 from .._bases import hall_basis
 from .._errors import InvalidInputError
 from .._rank import rank_test
-from .._registry import available_systems, load_system
+from .._registry import load_system
 from .common import (DEFAULT_TIMEOUT_TEXT, UsageError, closed_form_options, common_options, emit, flags,
                      jit_option, symbolic_assignments, system_and_point)
 
@@ -20,11 +20,7 @@ __all__ = ["register"]
 
 
 def register(sub: Any) -> None:
-    """Add ``systems``, ``rank`` and ``brackets`` to the subparsers ``sub``."""
-    systems = sub.add_parser("systems", help="list the registered systems")
-    flags(systems)
-    systems.set_defaults(run=_cmd_systems)
-
+    """Add ``rank`` and ``brackets`` to the subparsers ``sub``."""
     rank = sub.add_parser("rank", help="Chow–Rashevskii rank test of a system at a point")
     common_options(rank, formats=("text", "markdown", "html", "json"))
     jit_option(rank)
@@ -64,12 +60,6 @@ def register(sub: Any) -> None:
 
     rank.set_defaults(run=_cmd_rank)
     br.set_defaults(run=_cmd_brackets)
-
-
-def _cmd_systems(args: argparse.Namespace) -> None:
-    systems = available_systems()
-    width = max((len(n) for n in systems), default=0)
-    emit("\n".join(f"{name.ljust(width)}  {desc}" for name, desc in systems.items()), None)
 
 
 def _cmd_rank(args: argparse.Namespace) -> None:

@@ -94,7 +94,8 @@ def test_exceptions_live_in_one_module():
     for name in _errors.__all__:
         cls = getattr(_errors, name)
         assert getattr(lc, name) is cls, f"liecontrol.{name} is not liecontrol._errors.{name}"
-        assert issubclass(cls, lc.LieControlError)
+        # errors derive from LieControlError; the one warning class is a UserWarning
+        assert issubclass(cls, lc.LieControlError) or (name == "ConvergenceWarning" and issubclass(cls, UserWarning))
     # every exception a public module exports is one of _errors' (internal signals may live elsewhere)
     for module in PUBLIC_MODULES + ("liecontrol.checks", "liecontrol.catalog"):
         mod = importlib.import_module(module)
