@@ -13,7 +13,7 @@ from .._bases import hall_basis
 from .._errors import InvalidInputError
 from .._rank import rank_test
 from .._registry import load_system
-from .common import (DEFAULT_TIMEOUT_TEXT, UsageError, closed_form_options, common_options, emit, flags,
+from .common import (DEFAULT_TIMEOUT_TEXT, UsageError, closed_form_options, common_options, emit,
                      jit_option, symbolic_assignments, system_and_point)
 
 __all__ = ["register"]
