@@ -25,7 +25,8 @@ The hierarchy, and what the command line does with each:
     a computation failed. Exit status 3.
   - :class:`ConvergenceError` (also :class:`RuntimeError`) — a result missed its
     tolerance and the caller asked for an error (``strict=True``) instead of the
-    :class:`ConvergenceWarning`. Exit status 3.
+    :class:`ConvergenceWarning`, or the result cannot be used (a closed form that
+    failed its numeric check). Exit status 3.
 
 - :class:`ConvergenceWarning` (a :class:`UserWarning`) — a result missed its tolerance;
   the result is returned all the same and says so (``converged=False``). Turn it into
@@ -157,7 +158,20 @@ class SteeringError(LieControlError, RuntimeError):
 
 
 class ConvergenceError(LieControlError, RuntimeError):
-    """A result missed its tolerance and the caller asked for an error (``strict=True``)."""
+    """A result missed its tolerance: the caller asked for an error (``strict=True``), or the result cannot
+    be used (a closed form that failed its numeric check).
+
+    Parameters
+    ----------
+    message : str
+        What missed which tolerance, by how much.
+    result : object, optional
+        The result that missed it (:attr:`result`), for inspection.
+    """
+
+    def __init__(self, message: str, result: object = None) -> None:
+        self.result = result
+        super().__init__(message)
 
 
 class ConvergenceWarning(UserWarning):

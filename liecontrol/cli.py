@@ -20,11 +20,13 @@ from __future__ import annotations
 
 import re
 import sys
+import warnings
 from collections.abc import Sequence
 
 from ._cli import info, maps, paper, strokes, systems
 from ._cli.common import DEFAULT_TIMEOUT_TEXT, NOT_CONVERGED, Parser, UsageError
-from ._errors import InvalidInputError, LieControlError, SimplificationTimeout, SimulationError, SteeringError
+from ._errors import (ConvergenceError, ConvergenceWarning, InvalidInputError, LieControlError, SimplificationTimeout,
+                      SimulationError, SteeringError)
 
 __all__ = ["main", "PAPER_GROUP", "EXIT_STATUSES"]
 
@@ -63,6 +65,26 @@ def _negative_values(argv: Sequence[str]) -> list[str]:
 
 
 
+def _report_warnings(caught: list[warnings.WarningMessage], status: int) -> int:
+    """Warnings as one ``liecontrol: warning:`` line each (once per message); a :class:`ConvergenceWarning` of a
+    command that did not report the miss itself (status 0) is an error line and status :data:`NOT_CONVERGED`."""
+    seen: set[str] = set()
+    caught = [w for w in caught if issubclass(w.category, UserWarning)]  # not libraries' deprecation notices
+    for w in caught:
+        text = str(w.message)
+        if text in seen:
+            continue
+        seen.add(text)
+        missed = issubclass(w.category, ConvergenceWarning)
+        if missed and status == 0:
+            print(f"liecontrol: error: {text}", file=sys.stderr)
+        elif not (missed and status == NOT_CONVERGED):  # a command returning NOT_CONVERGED said so itself
+            print(f"liecontrol: warning: {text}", file=sys.stderr)
+    if status == 0 and any(issubclass(w.category, ConvergenceWarning) for w in caught):
+        return NOT_CONVERGED
+    return status
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; return the exit status (see the module's docstring)."""
     parser = _build_parser()
@@ -70,14 +92,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     debug = "--debug" in argv
     try:
         args = parser.parse_args(argv)
-        status = args.run(args)  # None, or a status (NOT_CONVERGED when a result missed its tolerance)
-        return int(status or 0)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            status = int(args.run(args) or 0)  # None, or a status (NOT_CONVERGED: a result missed its tolerance)
+        return _report_warnings(caught, status)
     except (UsageError, InvalidInputError, SimplificationTimeout) as exc:
         if debug:
             raise
         print(f"liecontrol: error: {exc}", file=sys.stderr)
         return 2
-    except (SimulationError, SteeringError) as exc:
+    except (SimulationError, SteeringError, ConvergenceError) as exc:
         if debug:
             raise
         print(f"liecontrol: error: {exc}", file=sys.stderr)

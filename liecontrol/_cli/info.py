@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -13,7 +14,7 @@ from .._bases import hall_basis
 from .._errors import InvalidInputError
 from .._rank import rank_test
 from .._registry import load_system
-from .common import (DEFAULT_TIMEOUT_TEXT, UsageError, closed_form_options, common_options, emit,
+from .common import (DEFAULT_TIMEOUT_TEXT, NOT_CONVERGED, UsageError, closed_form_options, common_options, emit,
                      jit_option, symbolic_assignments, system_and_point)
 
 __all__ = ["register"]
@@ -62,7 +63,7 @@ def register(sub: Any) -> None:
     br.set_defaults(run=_cmd_brackets)
 
 
-def _cmd_rank(args: argparse.Namespace) -> None:
+def _cmd_rank(args: argparse.Namespace) -> int:
     _closed_form_flags(args, det=False)
     system, point = system_and_point(args)
     closed = None
@@ -71,14 +72,10 @@ def _cmd_rank(args: argparse.Namespace) -> None:
         closed = {"keep": [*keep, named] if named else keep, "timeout": _timeout(args)}
     report = rank_test(system, point, depth=args.depth, max_depth=args.max_depth, tol=args.tol, exact=args.exact,
                        jit=args.jit)
-    try:
-        from ..report import rank_report
-    except ImportError:  # the plain formats need no report package
-        if args.format == "html" or closed is not None:
-            raise
-        text = {"text": str, "markdown": lambda r: r.to_markdown(), "json": lambda r: r.to_json()}[args.format](report)
-    else:
-        text = rank_report(system, report, fmt=args.format, closed_forms=closed)
+    from ..report import closed_form_section, rank_report
+
+    section = closed_form_section(system, report, closed)
+    text = rank_report(system, report, fmt=args.format, closed_forms=section)
     if args.figures:
         from ..report import rank_figures
 
@@ -90,6 +87,14 @@ def _cmd_rank(args: argparse.Namespace) -> None:
         except OSError as exc:
             raise UsageError(f"--figures: cannot write to {args.figures!r}: {exc.strerror or exc}") from None
     emit(text, args.output)
+    missed = []
+    if args.exact and report.decision == "uncertified":
+        missed.append(f"--exact: the rank could not be certified ({report.certificate})")
+    if section is not None and section.status == "failed-check":
+        missed.append(f"--closed-form: {section.message}")
+    for line in missed:
+        print(f"liecontrol: error: {line}", file=sys.stderr)
+    return NOT_CONVERGED if missed else 0
 
 
 def _closed_form_flags(args: argparse.Namespace, det: bool) -> None:

@@ -19,6 +19,7 @@ plain renderings the command line prints.
 
 from ._brackets_text import brackets_text
 from ._closed_forms import CLOSED_FORMS_SCHEMA, ClosedFormSection, compute_section, mentioned_names
+from ._closed_forms import report_section as closed_form_section
 from ._figures import MissingDependencyError
 from ._formats import FORMATS
 from ._locus_text import locus_text
@@ -53,6 +54,7 @@ __all__ = [
     "rank_markdown",
     "ClosedFormSection",
     "compute_section",
+    "closed_form_section",
     "mentioned_names",
     "dumps",
     "brackets_text",

@@ -26,7 +26,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-from .._errors import InvalidInputError
+from .._errors import ConvergenceError, InvalidInputError
 from .._words import parse_word
 from . import _html as H
 from ._formats import md_escape
@@ -207,8 +207,9 @@ class ClosedFormSection:
         The result of :func:`liecontrol.closed_form` (None unless ``status == "ok"``).
     status : str
         ``"ok"``, ``"timeout"`` (the time budget ran out), ``"unsupported"``
-        (an operation without an exact counterpart) or ``"empty"`` (no words:
-        a rank report of rank 0).
+        (an operation without an exact counterpart), ``"failed-check"`` (the
+        closed form deviates from the CasADi evaluation; not shown) or
+        ``"empty"`` (no words: a rank report of rank 0).
     message : str
         Why there is no closed form (empty when ``status == "ok"``).
     defaults : tuple of str
@@ -257,7 +258,7 @@ class ClosedFormSection:
         check = (
             f"agrees with the CasADi evaluation at random points to {f.verified:.1e} (relative)"
             if f.verified is not None
-            else "no numeric check was possible"
+            else "NOT CHECKED numerically (at no random point could both be evaluated)"
         )
         return f"{exact}; {check}; computed in {f.seconds:.2f} s"
 
@@ -484,8 +485,8 @@ def compute_section(
     defaults : sequence of str
         State variables the caller set to a reference point's value.
     tolerate : bool, default True
-        A timeout or an unsupported operation gives a section saying so
-        (``status``) instead of raising.
+        A timeout, an unsupported operation or a failed numeric check gives a
+        section saying so (``status``) instead of raising.
 
     Returns
     -------
@@ -508,6 +509,10 @@ def compute_section(
         if not tolerate:
             raise
         return ClosedFormSection(form=None, status="unsupported", message=str(exc), **base)
+    except ConvergenceError as exc:
+        if not tolerate:
+            raise
+        return ClosedFormSection(form=None, status="failed-check", message=str(exc), **base)
     return ClosedFormSection(form=form, **base)
 
 
@@ -524,8 +529,8 @@ def report_section(system: "DriftlessSystem", report: "RankReport", spec: Any) -
     ----------
     system : DriftlessSystem
     report : RankReport
-    spec : None, bool, mapping or ClosedForm
-        ``None``/``False``: no section. ``True``: closed forms at the
+    spec : None, bool, mapping, ClosedForm or ClosedFormSection
+        ``None``/``False``: no section; a section: that section. ``True``: closed forms at the
         report's point and parameters, nothing kept (exact numbers). A
         mapping with keys from :data:`REPORT_OPTIONS`: ``keep`` (as for
         :func:`liecontrol.closed_form`; the state variables neither kept
@@ -550,6 +555,8 @@ def report_section(system: "DriftlessSystem", report: "RankReport", spec: Any) -
     """
     if spec is None or spec is False:
         return None
+    if isinstance(spec, ClosedFormSection):
+        return spec
     from ..symbolic import ClosedForm, normalise_keep
 
     state_names, param_names = tuple(system.state_names), tuple(system.param_names)

@@ -76,7 +76,7 @@ def rank_report(
     neighbours : sequence of RankReport, optional
         Rank tests at nearby points (e.g. from a sweep). A different rank or
         growth vector among them raises the near-singular warning.
-    closed_forms : None, bool, mapping or ClosedForm, default None
+    closed_forms : None, bool, mapping, ClosedForm or ClosedFormSection, default None
         Add a section "Spanning brackets in closed form": the spanning words
         by :func:`liecontrol.closed_form` at the report's point and
         parameters (off by default: it can take seconds). ``True``: nothing

@@ -28,7 +28,7 @@ import sympy as sp
 from sympy.polys.domains import QQ
 
 from .._checks import check_system
-from .._errors import InvalidInputError, SymbolicError
+from .._errors import ConvergenceError, InvalidInputError, SymbolicError, not_converged
 from .._system import DriftlessSystem
 from .._threads import SYMBOLIC_LOCK
 from ._algorithm import algorithm, exact_rational, run_algorithm
@@ -355,12 +355,6 @@ def _closed_form_work(system: DriftlessSystem, word: Any, at: Any, params: Any, 
         t4 = time.perf_counter()
         form.verified = _verify(system, expr, form, setup)
         timings["verify"] = time.perf_counter() - t4
-        if form.verified is not None and form.verified > VERIFY_TOLERANCE:
-            raise SymbolicError(
-                f"the closed form failed its numeric check: it deviates from the CasADi evaluation by "
-                f"{form.verified:.3g} (relative) at random points; this is a bug or a constant misread "
-                "(see the notes of liecontrol.symbolic on floating-point constants); pass verify=False to get it anyway"
-            )
     return form
 
 
@@ -506,6 +500,15 @@ def closed_form(
         configuration where the expression is singular.
     SimplificationTimeout
         "could not simplify ... within N s".
+    ConvergenceError
+        With ``verify``: the closed form deviates from the CasADi evaluation
+        by more than :data:`VERIFY_TOLERANCE`; the form is the error's
+        ``result``.
+
+    Warns
+    -----
+    ConvergenceWarning
+        With ``verify``: no random point allowed a numeric check.
 
     Notes
     -----
@@ -539,4 +542,20 @@ def closed_form(
         if not timeout > 0:
             raise SymbolicError(f"`timeout` must be positive, got {timeout!r}")
     what = f"the closed form of {word!r}" if not isinstance(word, ca.SX) else "the closed form of the expression"
-    return run_limited(_closed_form_work, (system, word, at, params, keep, simplify, det, verify), timeout, what)
+    form = run_limited(_closed_form_work, (system, word, at, params, keep, simplify, det, verify), timeout, what)
+    if verify and form.verified is not None and form.verified > VERIFY_TOLERANCE:
+        raise ConvergenceError(
+            f"the closed form failed its numeric check: it deviates from the CasADi evaluation by "
+            f"{form.verified:.3g} (relative, tolerance {VERIFY_TOLERANCE:g}) at random points; this is a bug or a "
+            "constant misread (see the notes of liecontrol.symbolic on floating-point constants); the unchecked "
+            "form is the error's `result`, or pass verify=False to get it anyway",
+            result=form,
+        )
+    if verify and form.verified is None:
+        not_converged(
+            "the closed form could not be checked numerically: at none of the random points near the defaults "
+            "could both it and the CasADi evaluation be computed (outside the validity region, or not finite); "
+            "check it at a point of your own",
+            stacklevel=3,
+        )
+    return form
