@@ -165,6 +165,10 @@ class PaperPlugin(abc.ABC):
        reports them as internal errors).
     7. The outputs are reproducible: the same package versions and ``grid`` give the same files (no
        dates or timings in them).
+    8. ``requires`` names the importable modules that ``reproduce`` needs beyond liecontrol's own
+       dependencies' core (default ``("matplotlib",)``: a paper's figures). ``liecontrol paper`` imports
+       them before anything is computed or written, and stops with an
+       :class:`~liecontrol.OptionalDependencyError` (exit status 2) naming the one that is missing.
 
     Examples
     --------
@@ -181,6 +185,7 @@ class PaperPlugin(abc.ABC):
     name: str = ""
     title: str = ""
     description: str = ""
+    requires: tuple[str, ...] = ("matplotlib",)
 
     @abc.abstractmethod
     def reproduce(self, out_dir: str | Path, *, grid: str = "default") -> PaperResult:

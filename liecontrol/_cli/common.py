@@ -14,11 +14,12 @@ from typing import Any
 
 import numpy as np
 
+from .._errors import OptionalDependencyError
 from .._registry import load_system
 
 __all__ = [
     "DEFAULT_TIMEOUT_TEXT", "NOT_CONVERGED", "UsageError", "Parser", "number", "assignments", "symbolic_assignments", "vector",
-    "vary", "emit", "writable", "common_options", "closed_form_options", "jit_option", "flags", "system_and_point",
+    "vary", "emit", "writable", "require_matplotlib", "common_options", "closed_form_options", "jit_option", "flags", "system_and_point",
 ]
 
 NOT_CONVERGED = 3
@@ -132,11 +133,28 @@ def emit(text: str, output: str | None) -> None:
 
 
 def writable(path: str, what: str) -> Path:
+    """``path`` as a file that can be created: its directory exists and it is not a directory itself."""
     p = Path(path)
+    if p.is_dir():
+        raise UsageError(f"{what}: {path!r} is a directory; give a file name")
     parent = p.parent if p.parent != Path("") else Path(".")
     if not parent.is_dir():
         raise UsageError(f"{what}: cannot write {path!r}: the directory {str(parent)!r} does not exist")
     return p
+
+
+def require_matplotlib(what: str) -> None:
+    """Check, before any computation, that matplotlib can draw: else an
+    :class:`~liecontrol.OptionalDependencyError` (exit status 2) saying that ``what`` needs it."""
+    try:
+        import matplotlib  # noqa: F401
+        from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: F401
+    except ImportError:
+        raise OptionalDependencyError(
+            f"{what} draws figures with matplotlib, which is not installed (a dependency of liecontrol): "
+            "pip install matplotlib, or pip install 'liecontrol[plots]'",
+            extra="plots",
+        ) from None
 
 
 def common_options(p: argparse.ArgumentParser, *, formats: Sequence[str] = ("text", "markdown", "json")) -> None:

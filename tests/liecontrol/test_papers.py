@@ -127,3 +127,80 @@ def test_cli_errors(registry, capsys, tmp_path):
     registry()
     assert main(["paper", "-o", str(tmp_path)]) == 2
     assert "no paper reproduction is registered (entry-point group 'liecontrol.papers')" in capsys.readouterr().err
+
+
+class NeedsNothing(TinyPaper):
+    """A plugin that draws no figures."""
+
+    name = "plain"
+    requires = ()
+
+
+class NeedsMissing(TinyPaper):
+    name = "missing"
+    requires = ("liecontrol_no_such_module",)
+
+
+class Fails(TinyPaper):
+    name = "fails"
+
+    def reproduce(self, out_dir, *, grid="default"):
+        raise RuntimeError("a bug in the plugin")
+
+
+CALLS: list[str] = []
+
+
+class Counted(TinyPaper):
+    name = "counted"
+
+    def reproduce(self, out_dir, *, grid="default"):
+        CALLS.append(grid)
+        return super().reproduce(out_dir, grid=grid)
+
+
+COUNTED, PLAIN, MISSING, FAILS = Counted(), NeedsNothing(), NeedsMissing(), Fails()
+
+
+@pytest.fixture
+def no_matplotlib(monkeypatch):
+    """matplotlib cannot be imported (as after a plain install without it)."""
+    import sys
+
+    for mod in [m for m in sys.modules if m == "matplotlib" or m.startswith("matplotlib.")]:
+        monkeypatch.delitem(sys.modules, mod)
+    monkeypatch.setitem(sys.modules, "matplotlib", None)
+
+
+def test_paper_without_matplotlib_exits_2_before_computing_and_writes_nothing(registry, capsys, tmp_path,
+                                                                              no_matplotlib):
+    registry(counted="COUNTED")
+    CALLS.clear()
+    out = tmp_path / "new" / "dir"
+    assert main(["paper", "-o", str(out), "--quick"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("liecontrol: error: paper counted draws figures with matplotlib")
+    assert "pip install" in err
+    assert CALLS == [] and not (tmp_path / "new").exists()
+
+
+def test_paper_requirements_are_the_plugins(registry, capsys, tmp_path, no_matplotlib):
+    assert lc.PaperPlugin.requires == ("matplotlib",)
+    registry(plain="PLAIN", missing="MISSING")
+    assert main(["paper", "plain", "-o", str(tmp_path / "a"), "--quick"]) == 0  # needs no matplotlib
+    capsys.readouterr()
+    assert main(["paper", "missing", "-o", str(tmp_path / "b")]) == 2
+    assert "needs the package liecontrol_no_such_module" in capsys.readouterr().err
+    assert not (tmp_path / "b").exists()
+
+
+def test_a_failed_reproduction_leaves_no_empty_directory(registry, capsys, tmp_path):
+    registry(fails="FAILS")
+    kept = tmp_path / "kept"
+    kept.mkdir()
+    assert main(["paper", "-o", str(kept / "x" / "y")]) == 1
+    assert "a bug in the plugin" in capsys.readouterr().err
+    assert kept.is_dir() and not (kept / "x").exists()  # made by the command, removed; the existing one kept
+    (tmp_path / "file").write_text("")
+    assert main(["paper", "-o", str(tmp_path / "file")]) == 2
+    assert "is not a directory" in capsys.readouterr().err
