@@ -10,7 +10,7 @@ A plugin package registers each system as an entry point whose object is a
 from __future__ import annotations
 
 import inspect
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from functools import lru_cache
 from importlib.metadata import EntryPoint, entry_points
@@ -36,17 +36,44 @@ class SystemPlugin:
         parameters are symbols of the built system with defaults.
     description : str
         One line shown by ``liecontrol systems``.
+    internal : tuple of str, default ("name",)
+        Keyword arguments of :attr:`build` that are accepted but not listed as options (they do not change
+        the model, e.g. the name given to the built system).
     """
 
     build: Callable[..., DriftlessSystem]
     description: str
+    internal: tuple[str, ...] = ("name",)
 
     def options(self) -> tuple[str, ...]:
-        """Names of the keyword arguments of :attr:`build`."""
+        """Names of the keyword arguments of :attr:`build` (the internal ones included)."""
         sig = inspect.signature(self.build)
         return tuple(
             p.name for p in sig.parameters.values() if p.kind in (p.KEYWORD_ONLY, p.POSITIONAL_OR_KEYWORD)
         )
+
+    def builder_options(self, exclude: Iterable[str] = ()) -> dict[str, Any]:
+        """The options a user sets: keyword arguments of :attr:`build` with their defaults, once each.
+
+        Parameters
+        ----------
+        exclude : iterable of str, optional
+            Names left out, typically the built system's parameters (a builder keyword that sets a
+            parameter's default is listed with the parameters).
+
+        Returns
+        -------
+        dict of str to Any
+            Option name -> its default in the signature of :attr:`build` (None when it has none), in
+            the signature's order, without :attr:`internal` and ``exclude``.
+        """
+        skip = set(self.internal) | set(exclude)
+        sig = inspect.signature(self.build)
+        return {
+            p.name: (None if p.default is p.empty else p.default)
+            for p in sig.parameters.values()
+            if p.kind in (p.KEYWORD_ONLY, p.POSITIONAL_OR_KEYWORD) and p.name not in skip
+        }
 
 
 @lru_cache(maxsize=1)
@@ -96,13 +123,14 @@ def available_systems() -> dict[str, str]:
     return out
 
 
-def load_system(name: str, **params: Any) -> DriftlessSystem:
+def load_system(name: str, /, **params: Any) -> DriftlessSystem:
     """Build the registered system ``name``.
 
     Parameters
     ----------
     name : str
-        A name listed by :func:`available_systems`.
+        A name listed by :func:`available_systems` (positional: a builder option may also be called
+        ``name``).
     **params
         Structural options of the builder (e.g. ``n`` for ``chained``) and
         new defaults for model parameters.
@@ -117,7 +145,7 @@ def load_system(name: str, **params: Any) -> DriftlessSystem:
         If no system has that name.
     ParameterError
         If a keyword is neither an option nor a parameter; the message lists
-        the valid ones.
+        the system's parameters and its builder options, once each.
     """
     plugin = system_plugin(name)
     options = plugin.options()
@@ -126,9 +154,10 @@ def load_system(name: str, **params: Any) -> DriftlessSystem:
     rest = {k: v for k, v in params.items() if k not in options}
     unknown = sorted(set(rest) - set(system.param_names))
     if unknown:
-        valid = [*options, *system.param_names]
+        listed = plugin.builder_options(exclude=system.param_names)
         raise ParameterError(
-            f"unknown parameter(s) {', '.join(unknown)} for system {name!r}; valid ones are: "
-            f"{', '.join(valid) or '(none)'}"
+            f"unknown parameter(s) {', '.join(unknown)} for system {name!r} (neither a parameter nor a builder "
+            f"option); parameters: {', '.join(system.param_names) or '(none)'}; builder options: "
+            f"{', '.join(listed) or '(none)'}"
         )
     return system.with_param_defaults(**rest) if rest else system
