@@ -4,8 +4,9 @@
 arrays with the grid shape, their dimension names — and writes it out: a
 JSON-serialisable dictionary (schema ``liecontrol.sweep/1``), long-format
 CSV, an ``xarray.Dataset`` and netCDF (optional: the extra ``xarray``).
-Figures are drawn by :mod:`liecontrol.report` (:meth:`SweepResult.plot`
-delegates).
+``repr`` is a one-line summary, ``str`` adds a table of the grid points
+(:meth:`SweepResult.table`). Figures are drawn by :mod:`liecontrol.report`
+(:meth:`SweepResult.plot` delegates).
 """
 
 from __future__ import annotations
@@ -22,10 +23,28 @@ import numpy as np
 
 from ._errors import InvalidInputError, OptionalDependencyError
 
-__all__ = ["SweepResult", "SCHEMA"]
+__all__ = ["SweepResult", "SCHEMA", "DEFAULT_ROWS"]
 
 SCHEMA = "liecontrol.sweep/1"
 """The schema name of :meth:`SweepResult.to_dict` (and of the xarray attributes)."""
+
+DEFAULT_ROWS = 20
+"""Rows of :meth:`SweepResult.table` by default (the first ten and the last ten grid points)."""
+
+
+def _num(value: float, digits: int = 6) -> str:
+    """``value`` in ``%g`` style, without a negative zero."""
+    v = float(value)
+    return f"{v + 0.0:.{digits}g}" if np.isfinite(v) else str(v)
+
+
+def _text_table(head: list[str], rows: list[list[str]]) -> list[str]:
+    """Left-aligned columns two spaces apart, a dashed rule under the head."""
+    table = [head, *rows]
+    widths = [max(len(r[i]) for r in table) for i in range(len(head))]
+    lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in table]
+    lines.insert(1, "  ".join("-" * w for w in widths))
+    return lines
 
 
 def _jsonable(arr: np.ndarray) -> Any:
@@ -148,6 +167,71 @@ class SweepResult:
                 "arrays, -1 in integer arrays)"
             )
         return "SweepResult(" + "; ".join(parts) + ")"
+
+    def __str__(self) -> str:
+        """The one-line summary (``repr``) and a table of the grid points, at most 20 rows (:meth:`table`)."""
+        return self.table()
+
+    def table(self, max_rows: int | None = DEFAULT_ROWS, more: str = "to_csv() writes every row") -> str:
+        """The sweep as text: the one-line summary, then a table of the grid points (truncated for large grids).
+
+        One row per grid point, in the grid's order (the last axis fastest): the axis values, then for rank
+        tests the rank, the depth at which full rank was reached (``-``: not reached up to the depth
+        evaluated), the growth vector and the smallest normalised singular value; for strokes the
+        displacement ``delta_<state>`` of every state variable. A last column marks invalid points and
+        close rank decisions, when there are any.
+
+        Parameters
+        ----------
+        max_rows : int or None, default :data:`DEFAULT_ROWS` (20)
+            At most this many rows: the first and the last halves, with a line saying how many are left
+            out. None or 0: every row.
+        more : str, default "to_csv() writes every row"
+            Said after the number of rows left out (where to find them all).
+
+        Returns
+        -------
+        str
+            The summary line (``repr(result)``), a blank line and the table.
+
+        Raises
+        ------
+        InvalidInputError
+            When ``max_rows`` is negative or not an integer.
+        """
+        if max_rows is not None and (isinstance(max_rows, bool) or not isinstance(max_rows, (int, np.integer))
+                                     or max_rows < 0):
+            raise InvalidInputError(f"`max_rows` must be an integer >= 0 or None (every row), got {max_rows!r}")
+        size = self.size
+        limit = size if not max_rows or max_rows >= size else int(max_rows)
+        first = (limit + 1) // 2
+        shown = list(range(first)) + list(range(size - (limit - first), size))
+        flat = {k: v.reshape(size, *v.shape[len(self.axes):]) for k, v in self.data.items()}
+        mesh = [m.ravel() for m in np.meshgrid(*self.axes.values(), indexing="ij")]
+        valid = flat["valid"]
+        rank = self.kind == "rank"
+        deltas = [k for k in self.data if k.startswith("delta_")]
+        head = [*self.axes, *(["rank", "full rank at depth", "growth", "min singular value"] if rank else deltas)]
+        notes = not bool(valid.all()) or (rank and bool(flat["close"].any()))
+        rows = []
+        for i in shown:
+            row = [_num(m[i]) for m in mesh]
+            if not valid[i]:
+                row += ["-"] * (len(head) - len(row))
+            elif rank:
+                step = int(flat["step"][i])
+                growth = [str(int(g)) for g in flat["growth"][i][: int(flat["depth"][i])]]  # up to the depth evaluated
+                row += [str(int(flat["rank"][i])), str(step) if step > 0 else "-", "(" + ", ".join(growth) + ")",
+                        _num(flat["min_singular_value"][i], 4)]
+            else:
+                row += [_num(flat[k][i]) for k in deltas]
+            if notes:
+                row.append("invalid" if not valid[i] else ("close" if rank and flat["close"][i] else ""))
+            rows.append(row)
+        lines = _text_table(head + (["note"] if notes else []), rows)
+        if limit < size:
+            lines.insert(2 + first, f"\u2026 {size - limit} rows omitted; {more}")
+        return repr(self) + "\n\n" + "\n".join(lines)
 
     # ------------------------------------------------------------- exports
     def _columns(self) -> list[tuple[str, np.ndarray]]:

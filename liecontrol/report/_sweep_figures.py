@@ -1,7 +1,8 @@
 """Figures of a sweep: heat maps (2-D grids) and curves (1-D grids) of a :class:`~liecontrol.SweepResult`.
 
 Drawn off-screen on the Agg canvas (:func:`~liecontrol.report._figures.new_figure`,
-no pyplot) and saved to a file; matplotlib is optional (the extra ``plots``).
+no pyplot) and saved to a file whose extension is checked first (``.png`` added
+to a name without one).
 """
 
 from __future__ import annotations
@@ -21,6 +22,43 @@ if TYPE_CHECKING:  # pragma: no cover
 __all__ = ["sweep_figure"]
 
 
+def _figure_path(path: str | os.PathLike[str]) -> Path:
+    """The file a figure of ``path`` is saved to: the extension checked, ``.png`` added when there is none.
+
+    Parameters
+    ----------
+    path : str or path-like
+        An image file name; its extension (case-insensitive) chooses the format.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``, or ``path`` + ``.png`` when it has no extension (matplotlib would add it silently).
+
+    Raises
+    ------
+    InvalidInputError
+        When ``path`` is an existing directory, or its extension is not an image format of matplotlib's
+        Agg canvas (the message lists them).
+    """
+    out = Path(path)
+    if out.is_dir():
+        raise InvalidInputError(
+            f"`path`: {str(path)!r} is a directory; give an image file name, e.g. {str(out / 'sweep.png')!r}"
+        )
+    if not out.suffix:
+        return out.with_name(out.name + ".png")
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    formats = sorted(FigureCanvasAgg.get_supported_filetypes())
+    if out.suffix[1:].lower() not in formats:
+        raise InvalidInputError(
+            f"`path`: {str(path)!r} has the extension {out.suffix!r}, which is not an image format; use one of "
+            + ", ".join("." + f for f in formats)
+        )
+    return out
+
+
 def sweep_figure(result: "SweepResult", path: str | os.PathLike[str], quantity: str | None = None) -> Path:
     """Save a figure of a sweep (matplotlib, Agg; never shown): what :meth:`SweepResult.plot` draws.
 
@@ -29,7 +67,8 @@ def sweep_figure(result: "SweepResult", path: str | os.PathLike[str], quantity: 
     result : SweepResult
         The sweep.
     path : str or path-like
-        The image file (format from the extension, e.g. ``.png``, ``.pdf``).
+        The image file (format from the extension, e.g. ``.png``, ``.pdf``; ``.png`` is added to a name
+        without extension).
     quantity : str, optional
         The array to draw. By default: for rank tests the smallest
         normalised singular value (log colour scale) and the rank side by
@@ -43,11 +82,12 @@ def sweep_figure(result: "SweepResult", path: str | os.PathLike[str], quantity: 
     Raises
     ------
     OptionalDependencyError
-        When matplotlib is not installed (extra ``plots``).
+        When matplotlib is not installed (a dependency of liecontrol; the extra ``plots`` installs it).
     InvalidInputError
         For a grid with more than two axes of more than one value, a
-        ``quantity`` that is not a scalar array, or a ``path`` that cannot be
-        written.
+        ``quantity`` that is not a scalar array, or a ``path`` that is a
+        directory, has an extension that is not an image format, or cannot
+        be written (nothing is left at ``path`` then).
 
     Notes
     -----
@@ -60,8 +100,9 @@ def sweep_figure(result: "SweepResult", path: str | os.PathLike[str], quantity: 
         from matplotlib.colors import BoundaryNorm, ListedColormap, LogNorm
     except ImportError:
         raise OptionalDependencyError(
-            "SweepResult.plot needs the optional package matplotlib: pip install matplotlib", extra="plots"
+            "SweepResult.plot draws with matplotlib, which is not installed: pip install matplotlib", extra="plots"
         ) from None
+    out = _figure_path(path)
     live = [(nm, v) for nm, v in result.axes.items() if v.size > 1] or list(result.axes.items())[:1]
     if len(live) > 2:
         raise InvalidInputError(
@@ -141,10 +182,11 @@ def sweep_figure(result: "SweepResult", path: str | os.PathLike[str], quantity: 
     if result.invalid_points:
         title += f" ({result.invalid_points} invalid points blank)"
     fig.suptitle(title)
-    out = Path(path)
     try:
         fig.savefig(out, dpi=120)
     except OSError as exc:
-        raise InvalidInputError(f"`path`: cannot write {str(path)!r}: {exc.strerror or exc}") from None
+        if out.is_file():
+            out.unlink()
+        raise InvalidInputError(f"`path`: cannot write {str(out)!r}: {exc.strerror or exc}") from None
     return out
 
