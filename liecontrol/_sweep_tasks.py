@@ -8,16 +8,28 @@ pool or on a Dask cluster with identical results. Every task is computed on
 :func:`local_copy` — this thread's own rebuilt copy of the system — so no
 compiled CasADi Function is shared between threads. A tqdm progress bar
 counts the finished chunks.
+
+Process pools: a system is built once per worker process, not once per task.
+:func:`process_pool` makes a pool (:class:`SystemPool`) whose initializer
+builds its systems in every worker when it starts; a system passed to its
+``submit`` or ``map`` then travels as a :class:`SystemRef` (a key of a few
+bytes) and arrives as the worker's copy, which keeps the functions it has
+compiled from task to task. On another ``ProcessPoolExecutor`` the chunks of
+a sweep carry a reference with the serialised system, built by the first
+task a worker receives and reused by the later ones.
 """
 
 from __future__ import annotations
 
+import hashlib
+import os
+import pickle
 import sys
 import threading
 from collections import OrderedDict
-from collections.abc import Callable, Mapping
-from concurrent.futures import Executor, Future, as_completed
-from dataclasses import dataclass, field
+from collections.abc import Callable, Iterable, Iterator, Mapping
+from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -26,11 +38,19 @@ from ._errors import InvalidInputError
 from ._system import DriftlessSystem, rebuild_system
 from ._threads import single_threaded
 
-__all__ = ["SweepTask", "chunks", "local_copy", "run_task", "execute", "check_progress", "check_executor"]
+__all__ = [
+    "SweepTask", "SystemPool", "SystemRef", "chunks", "local_copy", "run_task", "execute", "check_progress",
+    "check_executor", "process_pool",
+]
 
 _LOCAL_COPIES = 4  # rebuilt systems kept per thread
 
 _LOCAL = threading.local()  # .systems: OrderedDict structure digest -> this thread's copy
+
+_RECEIVED_KEPT = 4  # systems received with their payload kept per process
+_POOL_SYSTEMS: dict[str, DriftlessSystem] = {}  # key -> this process's copy, built by a SystemPool's initializer
+_RECEIVED: OrderedDict[str, DriftlessSystem] = OrderedDict()  # key -> copy built from a reference's payload
+_RECEIVED_LOCK = threading.Lock()
 
 
 def chunks(npts: int, chunk_size: int) -> list[slice]:
@@ -61,7 +81,8 @@ class SweepTask:
         A module-level function ``work(system, points, pmat, **options) ->
         dict of arrays`` (pickled by reference).
     system : DriftlessSystem
-        The system (pickled as a serialised CasADi Function).
+        The system (pickled as a serialised CasADi Function; on a process pool :func:`execute` sends a
+        :class:`SystemRef` instead, which the worker unpickles as its own copy).
     points : numpy.ndarray, shape (N, n)
         The points of the chunk.
     pmat : numpy.ndarray, shape (p, N)
@@ -108,6 +129,250 @@ def local_copy(system: DriftlessSystem) -> DriftlessSystem:
     if len(copies) > _LOCAL_COPIES:
         copies.popitem(last=False)
     return copy
+
+
+def _payload(system: DriftlessSystem) -> dict[str, Any]:
+    """The pickled form of ``system`` (what :func:`rebuild_system` reads)."""
+    return system.__reduce__()[1][0]
+
+
+def _key(payload: Mapping[str, Any]) -> str:
+    """The identity of a pickled system: a digest of its whole payload (structure, names, defaults, metadata)."""
+    return hashlib.sha256(pickle.dumps(payload, protocol=pickle.HIGHEST_PROTOCOL)).hexdigest()
+
+
+def _adopt(system: DriftlessSystem) -> None:
+    """Make ``system`` (built in this process from a pickle) this thread's copy for :func:`local_copy`."""
+    _, digest = system.evaluator.structure()
+    copies: OrderedDict[str, DriftlessSystem] | None = getattr(_LOCAL, "systems", None)
+    if copies is None:
+        copies = _LOCAL.systems = OrderedDict()
+    if digest not in copies:
+        copies[digest] = system
+        if len(copies) > _LOCAL_COPIES:
+            copies.popitem(last=False)
+
+
+class SystemRef:
+    """A system on its way to a worker process: unpickled as that process's own copy, built once per process.
+
+    Parameters
+    ----------
+    key : str
+        The system's identity (a digest of its pickled form).
+    payload : dict, optional
+        The pickled form, for workers that may not have the system yet; without it the receiving process
+        must have built the system already (the initializer of a :class:`SystemPool`).
+    """
+
+    __slots__ = ("key", "payload")
+
+    def __init__(self, key: str, payload: Mapping[str, Any] | None = None) -> None:
+        self.key = key
+        self.payload = payload
+
+    def __reduce__(self) -> tuple[Any, tuple[str, Mapping[str, Any] | None]]:
+        return (_resolve, (self.key, self.payload))
+
+    def __repr__(self) -> str:
+        return f"SystemRef({self.key[:12]}…{', with payload' if self.payload is not None else ''})"
+
+
+def _resolve(key: str, payload: Mapping[str, Any] | None) -> DriftlessSystem:
+    """Unpickle a :class:`SystemRef`: this process's copy of the system, built now if it is the first."""
+    system = _POOL_SYSTEMS.get(key)
+    if system is not None:
+        return system
+    with _RECEIVED_LOCK:
+        system = _RECEIVED.get(key)
+        if system is not None:
+            _RECEIVED.move_to_end(key)
+            return system
+        if payload is None:
+            raise RuntimeError(
+                "a system reference reached a process that does not have the system; a SystemPool sends "
+                "references only for the systems it was created with"
+            )
+        system = rebuild_system(payload)
+        _RECEIVED[key] = system
+        if len(_RECEIVED) > _RECEIVED_KEPT:
+            _RECEIVED.popitem(last=False)
+    _adopt(system)
+    return system
+
+
+def _start_worker(
+    entries: tuple[tuple[str, Mapping[str, Any]], ...], initializer: Callable[..., Any] | None,
+    initargs: tuple[Any, ...],
+) -> None:
+    """A :class:`SystemPool` worker's initializer: build every system once, then run the caller's initializer."""
+    os.environ.setdefault("LIECONTROL_THREADS", "1")  # the pool parallelises; batches use one CasADi thread
+    for key, payload in entries:
+        system = rebuild_system(payload)
+        _POOL_SYSTEMS[key] = system
+        _adopt(system)
+    if initializer is not None:
+        initializer(*initargs)
+
+
+class SystemPool(ProcessPoolExecutor):
+    """A process pool whose workers build the given systems once, when they start (see :func:`process_pool`).
+
+    A :class:`DriftlessSystem` equal to one of the pool's systems, passed as an argument of
+    :meth:`submit` or :meth:`map`, travels as a :class:`SystemRef` of a few bytes and arrives as the
+    worker's own copy, which keeps the functions it compiled for earlier tasks. Systems nested inside
+    other arguments, and other systems, are pickled as usual (rebuilt by every task that receives them).
+
+    Parameters
+    ----------
+    systems : DriftlessSystem or iterable of DriftlessSystem
+        The systems every worker builds.
+    max_workers : int, optional
+        Worker processes (default: as :class:`concurrent.futures.ProcessPoolExecutor`, the CPUs).
+    initializer : callable, optional
+        Also run in every worker, after the systems are built, as ``initializer(*initargs)``.
+    initargs : tuple, default ()
+        Arguments of ``initializer``.
+    **kwargs
+        Other keyword arguments of :class:`concurrent.futures.ProcessPoolExecutor` (``mp_context``,
+        ``max_tasks_per_child``).
+    """
+
+    def __init__(
+        self,
+        systems: DriftlessSystem | Iterable[DriftlessSystem],
+        max_workers: int | None = None,
+        *,
+        initializer: Callable[..., Any] | None = None,
+        initargs: tuple[Any, ...] = (),
+        **kwargs: Any,
+    ) -> None:
+        items = (systems,) if isinstance(systems, DriftlessSystem) else tuple(systems)
+        bad = [type(s).__name__ for s in items if not isinstance(s, DriftlessSystem)]
+        if bad or not items:
+            raise InvalidInputError(
+                "`systems` must be a DriftlessSystem or a non-empty sequence of them"
+                + (f", got {', '.join(sorted(set(bad)))}" if bad else "")
+            )
+        if initializer is not None and not callable(initializer):
+            raise InvalidInputError(f"`initializer` must be callable, got {type(initializer).__name__}")
+        payloads = [_payload(s) for s in items]
+        keys = [_key(p) for p in payloads]
+        self._refs = {id(s): SystemRef(k) for s, k in zip(items, keys)}
+        self._systems = items  # keeps the ids above valid
+        self._by_digest = {p["digest"]: set() for p in payloads}
+        for p, k in zip(payloads, keys):
+            self._by_digest[p["digest"]].add(k)
+        entries = tuple(dict(zip(keys, payloads)).items())
+        super().__init__(max_workers, initializer=_start_worker, initargs=(entries, initializer, tuple(initargs)),
+                         **kwargs)
+
+    def reference(self, system: DriftlessSystem) -> SystemRef | None:
+        """The reference that carries ``system`` to the workers, or None if it is not one of the pool's systems.
+
+        Parameters
+        ----------
+        system : DriftlessSystem
+            A system (the same object, or one equal to it: same structure, names, defaults and metadata).
+
+        Returns
+        -------
+        SystemRef or None
+        """
+        ref = self._refs.get(id(system))
+        if ref is not None:
+            return ref
+        keys = self._by_digest.get(system.evaluator.structure()[1])
+        if not keys:
+            return None
+        key = _key(_payload(system))
+        return SystemRef(key) if key in keys else None
+
+    def _swap(self, value: Any) -> Any:
+        if isinstance(value, DriftlessSystem):
+            ref = self.reference(value)
+            if ref is not None:
+                return ref
+        return value
+
+    def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Future:
+        """Schedule ``fn(*args, **kwargs)`` on a worker; the pool's systems among the arguments travel by reference.
+
+        Parameters
+        ----------
+        fn : callable
+            A picklable callable (a module-level function).
+        *args, **kwargs
+            Its arguments; each that is one of the pool's systems arrives as the worker's copy.
+
+        Returns
+        -------
+        concurrent.futures.Future
+        """
+        return super().submit(fn, *(self._swap(a) for a in args), **{k: self._swap(v) for k, v in kwargs.items()})
+
+    def map(self, fn: Callable[..., Any], *iterables: Iterable[Any], **kwargs: Any) -> Iterator[Any]:
+        """``fn`` over the items of ``iterables``, as :meth:`concurrent.futures.Executor.map`; the pool's
+        systems among the items travel by reference.
+
+        Parameters
+        ----------
+        fn : callable
+            A picklable callable (a module-level function).
+        *iterables
+            Its arguments, one iterable per positional argument.
+        **kwargs
+            ``timeout``, ``chunksize`` (tasks sent to a worker at once).
+
+        Returns
+        -------
+        iterator
+            The results, in order.
+        """
+        return super().map(fn, *(map(self._swap, it) for it in iterables), **kwargs)
+
+
+def process_pool(
+    systems: DriftlessSystem | Iterable[DriftlessSystem], workers: int | None = None, **kwargs: Any
+) -> SystemPool:
+    """A process pool whose workers build ``systems`` once, for sweeps and for tasks of your own.
+
+    Every worker builds the systems when it starts (an initializer); the functions a worker compiles
+    for them (rank tests, simulators, …) stay with its copy from task to task. A system of the pool passed
+    to ``submit`` or ``map`` is sent as a short reference, not re-pickled and rebuilt with every task::
+
+        with lc.process_pool(swimmer, 2) as pool:
+            reports = list(pool.map(lc.rank_test, [swimmer] * len(points), points))
+            result = lc.sweep(swimmer, over, executor=pool)
+
+    Inside the workers batched evaluations use one CasADi thread (unless ``$LIECONTROL_THREADS`` says
+    otherwise): the pool parallelises.
+
+    Parameters
+    ----------
+    systems : DriftlessSystem or iterable of DriftlessSystem
+        The systems every worker builds.
+    workers : int, optional
+        Worker processes (default: the CPUs, as :class:`concurrent.futures.ProcessPoolExecutor`).
+    **kwargs
+        ``initializer``, ``initargs`` (run in every worker after the systems are built) and the other
+        keyword arguments of :class:`concurrent.futures.ProcessPoolExecutor` (``mp_context``,
+        ``max_tasks_per_child``).
+
+    Returns
+    -------
+    SystemPool
+        A :class:`concurrent.futures.ProcessPoolExecutor`; use it in a ``with`` block or call ``shutdown()``.
+
+    Raises
+    ------
+    InvalidInputError
+        When ``systems`` holds something else than systems, or ``workers`` is not a positive integer.
+    """
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, (int, np.integer))
+                                or workers < 1):
+        raise InvalidInputError(f"`workers` must be a positive integer or None (one per CPU), got {workers!r}")
+    return SystemPool(systems, None if workers is None else int(workers), **kwargs)
 
 
 def run_task(task: SweepTask) -> dict[str, np.ndarray]:
@@ -201,8 +466,10 @@ def execute(
     executor : concurrent.futures.Executor or None
         Where they run; None: in this process, one after the other (each
         batch on CasADi threads). On an executor each task runs on one
-        CasADi thread. When one fails, the tasks not started are cancelled
-        and the error is raised.
+        CasADi thread. On a process pool the system travels as a
+        :class:`SystemRef`: a worker builds it once (a :class:`SystemPool`
+        when it starts, another pool with the first task it receives). When
+        one fails, the tasks not started are cancelled and the error is raised.
     progress : bool or None
         The progress bar (see :func:`check_progress`).
     desc : str
@@ -216,6 +483,8 @@ def execute(
     from tqdm import tqdm
 
     disable = check_progress(progress)
+    if isinstance(executor, ProcessPoolExecutor) and tasks:
+        tasks = _by_reference(tasks, executor)
     results: list[dict[str, np.ndarray] | None] = [None] * len(tasks)
     with tqdm(total=len(tasks), desc=desc, unit="chunk", disable=disable, file=sys.stderr) as bar:
         if executor is None:
@@ -235,3 +504,19 @@ def execute(
                     fut.cancel()
                 raise
     return results  # type: ignore[return-value]
+
+
+def _by_reference(tasks: list[SweepTask], pool: ProcessPoolExecutor) -> list[SweepTask]:
+    """The tasks with their system replaced by a reference: built once per worker, not once per task."""
+    refs: dict[int, SystemRef] = {}
+    out = []
+    for task in tasks:
+        ref = refs.get(id(task.system))
+        if ref is None:
+            ref = pool.reference(task.system) if isinstance(pool, SystemPool) else None
+            if ref is None:
+                payload = _payload(task.system)
+                ref = SystemRef(_key(payload), payload)
+            refs[id(task.system)] = ref
+        out.append(replace(task, system=ref))  # type: ignore[arg-type]  # unpickled as a DriftlessSystem
+    return out
