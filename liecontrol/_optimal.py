@@ -42,7 +42,7 @@ from typing import Any
 
 import numpy as np
 
-from ._checks import check_positive, check_system
+from ._checks import check_bool, check_positive, check_system
 from ._errors import InvalidInputError, SimulationError, ValidityError, not_converged
 from ._optimal_problem import ProblemShape, Transcription, transcription, validity_function
 from ._simulate import simulate
@@ -114,6 +114,7 @@ def optimal_stroke(
     tol: float = 1e-9,
     seed: int = 0,
     jit: bool = False,
+    strict: bool = False,
 ) -> OptimalStrokeResult:
     """The optimal piecewise-constant stroke of ``segments`` segments from ``x0`` to a target.
 
@@ -169,6 +170,8 @@ def optimal_stroke(
         Compile the program's functions and derivatives to native code (C compiler; slower to build, faster to
         solve: the first solve of a program structure — system, segments, cost, constraints — compiles once per
         machine, about a minute for 12 segments of the Purcell swimmer; later calls load the cached library).
+    strict : bool, default False
+        Raise :class:`~liecontrol.ConvergenceError` instead of warning when the result is not converged.
 
     Returns
     -------
@@ -180,14 +183,17 @@ def optimal_stroke(
         On bad arguments (the message names the argument).
     ValidityError
         If ``x0`` or the target lies outside the model's validity.
+    ConvergenceError
+        With ``strict``, when the result is not converged (the message says why).
 
     Warns
     -----
-    UserWarning
+    ConvergenceWarning
         When the result is not converged (``result.message`` says why).
     """
     t_start = time.perf_counter()
     check_system(system)
+    strict = check_bool(strict, "strict")
     spec = OptimalSpec.make(system, x0, target, direction, size, segments, cost, closed, bounds, input_bounds,
                             margin, durations, total_time, params, substeps, tol, starts, seed, objective="stroke",
                             jit=jit)
@@ -237,7 +243,7 @@ def optimal_stroke(
         history=run["history"],
     )
     if not result.converged:
-        not_converged(f"optimal_stroke did not converge: {result.message}", stacklevel=3)
+        not_converged(f"optimal_stroke did not converge: {result.message}", strict=strict, stacklevel=3)
     return result
 
 
@@ -378,6 +384,7 @@ def optimal_gait(
     substeps: int = DEFAULT_SUBSTEPS,
     seed: int = 0,
     jit: bool = False,
+    strict: bool = False,
 ) -> OptimalGaitResult:
     """The closed stroke that moves farthest along ``direction`` for a cost of at most ``budget``.
 
@@ -401,18 +408,26 @@ def optimal_gait(
         Initial closed stroke (default: random loops of a size that fits the budget).
     starts : int, default 1
         Number of starts (the best converged one is kept).
+    strict : bool, default False
+        Raise :class:`~liecontrol.ConvergenceError` instead of warning when the result is not converged.
 
     Returns
     -------
     OptimalGaitResult
 
+    Raises
+    ------
+    ConvergenceError
+        With ``strict``, when the result is not converged (the message says why).
+
     Warns
     -----
-    UserWarning
-        When the result is not converged.
+    ConvergenceWarning
+        When the result is not converged (``result.message`` says why).
     """
     t_start = time.perf_counter()
     check_system(system)
+    strict = check_bool(strict, "strict")
     if direction is None:
         raise InvalidInputError("`direction` is required: the direction in which the gait should move the system")
     b = check_positive(budget, "budget")
@@ -471,7 +486,7 @@ def optimal_gait(
         x0=spec.x0,
     )
     if not result.converged:
-        not_converged(f"optimal_gait did not converge: {result.message}", stacklevel=3)
+        not_converged(f"optimal_gait did not converge: {result.message}", strict=strict, stacklevel=3)
     return result
 
 

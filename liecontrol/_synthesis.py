@@ -1,25 +1,48 @@
-"""Stroke synthesis for a target direction, and steering to a target state."""
+"""Stroke synthesis for a target direction (steering to a target state is ``_steer``'s, re-exported here).
+
+A local method with bounded work: :func:`synthesize` refuses up front a size it cannot resolve in floating
+point (the tolerance on the end state would be below the rounding of the state, :data:`RESOLUTION`) or one
+whose commutator amplitudes exceed ``max_amplitude`` (beyond a local synthesis); it warns
+(:class:`~liecontrol.ConvergenceWarning`), or raises with ``strict=True``, when the refined stroke misses its
+tolerance.
+"""
 
 from __future__ import annotations
 
+import numbers
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from ._errors import InvalidInputError, LieControlError, SteeringError, ValidityError
 from ._bases import hall_basis
+from ._checks import check_bool, check_int, check_positive, check_system, unit_interval
+from ._errors import InvalidInputError, SteeringError, not_converged
 from ._rank import pivot, rank_test
-from ._simulate import SimulationError, simulate
+from ._simulate import simulate
+from ._steer import SteerResult, steer
 from ._stroke import Stroke, commutator_stroke
 from ._system import DriftlessSystem
 from ._words import format_word, parse_word, word_depth
 
-__all__ = ["synthesize", "steer", "SynthesisResult", "SteerResult", "SteeringError"]
+__all__ = ["synthesize", "SynthesisResult", "SteeringError", "synthesize_quiet", "RESOLUTION", "MAX_AMPLITUDE",
+           "steer", "SteerResult"]  # steer, SteerResult: defined in _steer, re-exported from their former home
+
+RESOLUTION = 0.5 * float(np.finfo(float).eps)
+"""Rounding of a state, relative to its magnitude ``max(1, |x0|∞)``: a synthesis whose end state must be right to
+less than ``RESOLUTION · max(1, |x0|∞)`` (that is ``tol · |size·direction|``) is refused."""
+
+MAX_AMPLITUDE = 10.0
+"""Default ``max_amplitude`` of :func:`synthesize`: the largest commutator amplitude a local synthesis tries."""
 
 
-@dataclass(frozen=True)
+def _scale(point: np.ndarray) -> float:
+    """The magnitude ``max(1, |x|∞)`` that states are rounded relative to."""
+    return max(1.0, float(np.max(np.abs(point))))
+
+
+@dataclass(frozen=True, repr=False)
 class SynthesisResult:
     """Result of :func:`synthesize`.
 
@@ -43,6 +66,10 @@ class SynthesisResult:
         Newton iterations of the refinement.
     converged : bool
         ``error_after <= tol``.
+    tol : float
+        The relative tolerance asked for.
+    refined : bool
+        Whether the stroke was refined (``refine``).
     """
 
     stroke: Stroke
@@ -56,6 +83,8 @@ class SynthesisResult:
     error_after: float
     iterations: int
     converged: bool
+    tol: float = 1e-9
+    refined: bool = True
 
     @property
     def n_segments(self) -> int:
@@ -72,6 +101,31 @@ class SynthesisResult:
         """True when the controls return the shape to its start (``∫ u dt = 0``)."""
         return self.stroke.is_closed()
 
+    @property
+    def message(self) -> str:
+        """One line: ``"converged: ..."``, or ``"NOT CONVERGED: ... off the target by X (tolerance Y) ..."`` and
+        what may help."""
+        if self.converged:
+            return f"converged: relative error {self.error_after:.2e} <= tolerance {self.tol:.2g}"
+        miss = float(np.linalg.norm(self.final - self.target))
+        text = (f"NOT CONVERGED: the stroke ends off the target by {self.error_after:.3g} of the displacement "
+                f"(|final − target| = {miss:.3g}; tolerance {self.tol:.2g})")
+        displacement = float(np.linalg.norm(self.target - self.x0))
+        floor = RESOLUTION * _scale(self.x0) / displacement if displacement > 0 else np.inf
+        if not self.refined:
+            return text + "; the stroke was not refined (refine=False, --no-refine)"
+        if floor > 0.1 * self.tol:
+            return text + (f" after {self.iterations} Newton iteration(s); the rounding of the state alone allows "
+                           f"about {floor:.1g} at this size: use a larger size or a larger tolerance")
+        amplitude = float(np.max(np.abs(self.amplitudes), initial=0.0))
+        return text + (f" after {self.iterations} Newton iteration(s) (largest amplitude {amplitude:.3g}); the "
+                       "size may be beyond the reach of a local synthesis here: use a smaller size, or for larger moves "
+                       "steer or method='optimal' (liecontrol steer, liecontrol optimize)")
+
+    def __repr__(self) -> str:
+        return (f"SynthesisResult(converged={self.converged}, error_after={self.error_after:.3g}, tol={self.tol:.2g}, "
+                f"iterations={self.iterations}, segments={self.n_segments}, words={list(self.words)})")
+
     def to_dict(self) -> dict[str, Any]:
         """A JSON-serialisable dictionary (the command line's ``synthesize --format json`` without ``system``)."""
         return {
@@ -83,8 +137,12 @@ class SynthesisResult:
             "amplitudes": self.amplitudes.tolist(),
             "error_before": self.error_before,
             "error_after": self.error_after,
+            "absolute_error": float(np.linalg.norm(self.final - self.target)),
+            "tol": self.tol,
             "iterations": self.iterations,
+            "refined": self.refined,
             "converged": self.converged,
+            "message": self.message,
             "closed": self.closed,
             "effort": self.effort,
             "stroke": self.stroke.to_dict(),
@@ -124,6 +182,7 @@ def _optimal_synthesis(
         error_after=res.error,
         iterations=res.iterations,
         converged=res.converged,
+        tol=tol,
     )
 
 
@@ -190,6 +249,8 @@ def synthesize(
     jit: bool = False,
     method: str = "brackets",
     segments: int = 12,
+    max_amplitude: float = MAX_AMPLITUDE,
+    strict: bool = False,
 ) -> SynthesisResult:
     """A stroke whose net displacement from ``x0`` is ``size · direction``.
 
@@ -209,10 +270,21 @@ def synthesize(
        the Jacobian comes from one batched simulation of forward differences
        and is then updated by Broyden's rule from each step (one simulation
        per iteration), differenced afresh when the residual stops halving.
+       A Newton step that would raise an amplitude above ``max_amplitude`` is
+       halved like one that does not decrease the residual.
 
     Commutators return the controls' integral to zero, so the stroke is
     closed whenever the direction has no component along the fields
     themselves (for swimmers: no net shape change).
+
+    Sizes are checked before any work. Too small: the end state must be right to
+    ``tol·|size·direction|``, which floating point cannot resolve below the rounding of the
+    state, :data:`RESOLUTION` ``· max(1, |x0|∞)`` (half the machine epsilon relative to the
+    state's magnitude; coordinates are taken to be of order one or larger, as the integrator's
+    ``atol`` also assumes); so ``|size·direction| ≥ RESOLUTION·max(1, |x0|∞)/tol`` is required
+    (about ``2.2e-7`` for ``tol = 1e-9`` and ``|x0|∞ ≤ 2``). Too large: a local synthesis is
+    refused when a commutator amplitude ``(|size·c_j|)^(1/depth_j)`` exceeds ``max_amplitude``
+    (``method="brackets"``); move farther with :func:`steer` or ``method="optimal"``.
 
     Parameters
     ----------
@@ -222,11 +294,14 @@ def synthesize(
     direction : array_like, shape (n,)
         Tangent vector at ``x0`` (any non-zero vector).
     size : float
-        Non-zero, finite; the target displacement is ``size · direction``.
+        Non-zero, finite (negative: the opposite direction); the target displacement is ``size · direction``,
+        within the range above.
     params : mapping, optional
     refine : bool, default True
+        Refine by Newton's method. Without it the commutator stroke is returned as it is, without a warning;
+        ``converged`` still says whether it meets ``tol``.
     tol : float, default 1e-9
-        Relative target accuracy of the refinement.
+        Relative target accuracy of the refinement, in (0, 1).
     max_iter : int, default 25
     max_depth : int, default 6
         Largest bracket depth of the rank test.
@@ -243,11 +318,56 @@ def synthesize(
         stroke; ``words`` and ``coefficients`` are still those of the brackets.
     segments : int, default 12
         Segments of the optimal stroke (``method="optimal"``).
+    max_amplitude : float, default 10
+        Largest commutator amplitude (a control times a unit duration; for swimmers radians of joint angle) of
+        the brackets' stroke, before and during the refinement.
+    strict : bool, default False
+        Raise :class:`~liecontrol.ConvergenceError` instead of warning when the result misses ``tol``.
+
+    Returns
+    -------
+    SynthesisResult
+
+    Raises
+    ------
+    InvalidInputError
+        On bad arguments, a size outside the range above (the message gives the admissible bound), or a point
+        where the rank test fails.
+    ConvergenceError
+        With ``strict``, when the refined stroke misses ``tol``.
+
+    Warns
+    -----
+    ConvergenceWarning
+        When the refined stroke misses ``tol`` (``result.message`` says by how much and what may help).
+    """
+    strict = check_bool(strict, "strict")
+    result = synthesize_quiet(system, x0, direction, size, params=params, refine=refine, tol=tol, max_iter=max_iter,
+                              max_depth=max_depth, rtol=rtol, atol=atol, jit=jit, method=method, segments=segments,
+                              max_amplitude=max_amplitude)
+    if result.refined and not result.converged:
+        not_converged(f"synthesize: {result.message}", strict=strict)
+    return result
+
+
+def synthesize_quiet(
+    system: DriftlessSystem, x0: Any, direction: Any, size: float, *, params: Mapping[str, float] | None = None,
+    refine: bool = True, tol: float = 1e-9, max_iter: int = 25, max_depth: int = 6, rtol: float = 1e-12,
+    atol: float = 1e-14, jit: bool = False, method: str = "brackets", segments: int = 12,
+    max_amplitude: float = MAX_AMPLITUDE,
+) -> SynthesisResult:
+    """:func:`synthesize` without its warning: for callers (:func:`steer`) that handle ``converged`` themselves.
+
+    Parameters
+    ----------
+    system, x0, direction, size, params, refine, tol, max_iter, max_depth, rtol, atol, jit, method, segments, max_amplitude
+        As in :func:`synthesize`.
 
     Returns
     -------
     SynthesisResult
     """
+    check_system(system)
     n = system.dimension
     pts, single = system.points(x0)
     if not single:
@@ -261,14 +381,28 @@ def synthesize(
         raise InvalidInputError(f"`direction` must have shape ({n},) like the state, got {d.shape}")
     if not np.all(np.isfinite(d)) or not np.any(d):
         raise InvalidInputError("`direction` must be finite and non-zero")
-    try:
-        size = float(size)
-    except (TypeError, ValueError):
-        raise InvalidInputError(f"`size` must be a number, got {size!r}") from None
+    if isinstance(size, bool) or not isinstance(size, numbers.Real):
+        raise InvalidInputError(f"`size` must be a number, got {size!r}")
+    size = float(size)
     if not np.isfinite(size) or size == 0:
         raise InvalidInputError(f"`size` must be finite and non-zero, got {size!r}")
+    refine = check_bool(refine, "refine")
+    tol = unit_interval(tol, "tol", " (a relative tolerance, e.g. 1e-9)")
+    max_iter = check_int(max_iter, "max_iter", minimum=0)
+    max_amplitude = check_positive(max_amplitude, "max_amplitude")
     if method not in ("brackets", "optimal"):
         raise InvalidInputError(f"`method` must be 'brackets' or 'optimal', got {method!r}")
+    d_norm = float(np.linalg.norm(d / np.abs(d).max())) * float(np.abs(d).max())
+    displacement_norm = abs(size) * d_norm
+    if not np.isfinite(displacement_norm):
+        raise InvalidInputError(f"`size` · `direction` must be finite, got size {size:g} and |direction| {d_norm:g}")
+    floor = RESOLUTION * _scale(point)
+    if tol * displacement_norm < floor:
+        raise InvalidInputError(
+            f"`size` (--size) = {size:g} is too small to resolve: the end state would have to be right to "
+            f"tol·|size·direction| = {tol * displacement_norm:.2g}, below the rounding of a state of magnitude "
+            f"{_scale(point):g} ({floor:.2g}); use |size| >= {floor / (tol * d_norm):.2g}, or a larger `tol` (--tol)"
+        )
     report = rank_test(system, point, params=params, max_depth=max_depth)
     if not report.bracket_generating:
         raise InvalidInputError(
@@ -289,12 +423,17 @@ def synthesize(
     z = size * coeffs
     z[np.abs(z) <= 1e-12 * np.abs(z).max()] = 0.0
     depths = np.array([word_depth(t) for t in trees])
+    _check_reach(words, coeffs, depths, size, max_amplitude)
+
+    def amplitude(zs: np.ndarray) -> float:
+        return float(np.max(np.abs(zs) ** (1.0 / depths)))
+
     # words refined by Newton: all brackets, and the fields themselves only where the direction asks for them
     # (commutators have zero net input, so keeping the fields' z at 0 keeps the stroke closed)
     free = (depths > 1) | (z != 0)
     displacement = size * d
     target = point + displacement
-    scale = float(np.linalg.norm(displacement))
+    scale = displacement_norm
 
     def end_states(zs: np.ndarray) -> np.ndarray:
         strokes = [_stroke_of(system, trees, zz) for zz in np.atleast_2d(zs)]
@@ -310,17 +449,19 @@ def synthesize(
         while error > tol and iterations < max_iter:
             if jac is None:
                 # forward differences around the current point: one batched simulation of len(cols) strokes
-                h = 1e-6 * max(np.abs(z).max(), 1e-300)
+                h = 1e-6 * np.abs(z).max()
                 states = end_states(z + h * np.eye(z.size)[cols])
                 jac = (states - final).T / h
             residual = final - target
             step = np.zeros(z.size)
             step[cols] = np.linalg.lstsq(jac, residual, rcond=None)[0]
-            # damped step: halve it until the residual decreases
+            # damped step: halve it until the residual decreases (and the amplitudes stay within max_amplitude)
             for _ in range(8):
                 candidate = z - step
-                new_final = end_states(candidate)[0]
-                new_error = float(np.linalg.norm(new_final - target)) / scale
+                new_error = np.inf
+                if amplitude(candidate) <= max_amplitude:
+                    new_final = end_states(candidate)[0]
+                    new_error = float(np.linalg.norm(new_final - target)) / scale
                 if new_error < error:
                     break
                 step = step / 2
@@ -352,220 +493,26 @@ def synthesize(
         error_after=error,
         iterations=iterations,
         converged=error <= tol,
+        tol=tol,
+        refined=refine,
     )
 
 
-@dataclass(frozen=True)
-class SteerResult:
-    """Result of :func:`steer`.
-
-    Attributes
-    ----------
-    stroke : Stroke
-        The concatenated stroke.
-    states : numpy.ndarray, shape (S + 1, n)
-        The state after each synthesized step (the first row is ``x0``).
-    trajectory, times : numpy.ndarray
-        Dense simulated trajectory ``(M, n)`` of the whole stroke and its times ``(M,)``.
-    final : numpy.ndarray, shape (n,)
-    target : numpy.ndarray, shape (n,)
-    steps : tuple of SynthesisResult
-        The synthesis behind each step (a repeated gait appears once per repetition).
-    """
-
-    stroke: Stroke
-    states: np.ndarray
-    trajectory: np.ndarray
-    times: np.ndarray
-    final: np.ndarray
-    target: np.ndarray
-    steps: tuple[SynthesisResult, ...]
-
-    @property
-    def error(self) -> float:
-        """``|final − target|``."""
-        return float(np.linalg.norm(self.final - self.target))
-
-    def to_dict(self) -> dict[str, Any]:
-        """A JSON-serialisable dictionary: start, target, end state, error, number of gait cycles, the stroke."""
-        return {
-            "start": self.states[0].tolist(),
-            "target": self.target.tolist(),
-            "final": self.final.tolist(),
-            "error": self.error,
-            "cycles": len(self.steps),
-            "stroke": self.stroke.to_dict(),
-        }
+def _largest_size(coeffs: np.ndarray, depths: np.ndarray, max_amplitude: float) -> float:
+    """The largest ``|size|`` whose commutator amplitudes ``(|size·c_j|)^(1/depth_j)`` stay ≤ ``max_amplitude``."""
+    used = np.abs(coeffs) > 1e-12 * np.abs(coeffs).max()
+    return float(np.min(max_amplitude ** depths[used] / np.abs(coeffs[used])))
 
 
-def steer(
-    system: DriftlessSystem,
-    x0: Any,
-    x_target: Any,
-    *,
-    max_step: float = 0.05,
-    max_amplitude: float = 0.5,
-    tol: float = 1e-8,
-    max_steps: int = 500,
-    params: Mapping[str, float] | None = None,
-    progress: bool = False,
-    jit: bool = False,
-    method: str = "brackets",
-    segments: int = 12,
-) -> SteerResult:
-    """Reach ``x_target`` from ``x0`` by repeated synthesis of small strokes, or by one optimal stroke.
+def _check_reach(words: list[str], coeffs: np.ndarray, depths: np.ndarray, size: float, max_amplitude: float) -> None:
+    """Refuse a size beyond a local synthesis: a commutator amplitude above ``max_amplitude``."""
+    amplitudes = np.abs(size * coeffs) ** (1.0 / depths)
+    j = int(np.argmax(amplitudes))
+    if amplitudes[j] > max_amplitude:
+        raise InvalidInputError(
+            f"`size` (--size) = {size:g} is beyond the reach of a local synthesis here: the commutator of "
+            f"{words[j]} would need amplitude {amplitudes[j]:.3g}, above `max_amplitude` = {max_amplitude:g} "
+            f"(--max-amplitude); sizes up to |size| = {_largest_size(coeffs, depths, max_amplitude):.3g} fit; for "
+            "longer moves use steer or method='optimal' (liecontrol steer, liecontrol optimize)"
+        )
 
-    Each new step synthesizes (with refinement) a stroke moving the state by at
-    most ``max_step`` (Euclidean, in the coordinates) straight towards the
-    target, with commutator amplitudes of at most about ``max_amplitude``
-    (the step is shortened until the unrefined amplitudes respect it),
-    simulates it from the state actually reached (a step whose stroke would
-    leave the model's validity is halved, up to 6 times). The stroke is then
-    repeated as long as each repetition still heads for the target (within
-    8°) and the target is farther than 1.5 repetitions; then a new step is
-    synthesized from the state reached. A step whose refinement does not
-    converge is halved (up to 6 times).
-
-    Parameters
-    ----------
-    system : DriftlessSystem
-    x0, x_target : array_like (n,) or mapping
-    max_step : float, default 0.05
-        Largest distance of one step.
-    max_amplitude : float, default 0.5
-        Largest control amplitude of a commutator in one step.
-    tol : float, default 1e-8
-        Distance to the target (relative to ``max(1, |x_target|)``) at which to stop.
-    max_steps : int, default 500
-    params : mapping, optional
-    progress : bool, default False
-        Show a progress bar (tqdm).
-    jit : bool, default False
-        Natively compiled right-hand side (see :func:`simulate`).
-    method : {"brackets", "optimal"}, default "brackets"
-        ``"brackets"``: the repeated syntheses above. ``"optimal"``: one
-        length-optimal stroke of ``segments`` segments from ``x0`` to the target
-        (:func:`liecontrol.optimal_stroke`); ``steps`` holds it as one synthesis.
-    segments : int, default 12
-        Segments of the optimal stroke.
-
-    Raises
-    ------
-    ValidityError
-        When the target lies outside the model's validity.
-    SteeringError
-        When a step cannot be synthesized (the rank test fails, the stroke
-        would leave the model's validity) or makes no progress.
-    """
-    n = system.dimension
-    start = system.points(x0)[0][0]
-    goal = system.points(x_target)[0][0]
-    try:
-        system.check_validity(goal, params)
-    except ValidityError as exc:
-        raise ValidityError(f"the target cannot be reached: {exc}") from None
-    if not (np.isfinite(max_step) and max_step > 0):
-        raise InvalidInputError(f"`max_step` must be positive, got {max_step!r}")
-    if method not in ("brackets", "optimal"):
-        raise InvalidInputError(f"`method` must be 'brackets' or 'optimal', got {method!r}")
-    if method == "optimal":
-        return _optimal_steer(system, start, goal, params, segments, jit)
-    x = start.copy()
-    states, steps = [x.copy()], []
-    bar = None
-    if progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=float(np.linalg.norm(goal - start)), unit="dist", disable=None)
-    try:
-        for _ in range(max_steps):
-            gap = goal - x
-            dist = float(np.linalg.norm(gap))
-            if dist <= tol * max(1.0, float(np.linalg.norm(goal))):
-                break
-            size = min(dist, max_step)
-            try:
-                report = rank_test(system, x, params=params)
-                if report.bracket_generating:
-                    c = np.linalg.solve(report.values.T, gap / dist)
-                    k = np.array([word_depth(parse_word(w)) for w in report.spanning])
-                    used = np.abs(c) > 1e-12 * np.abs(c).max()
-                    size = min(size, float(np.min(max_amplitude ** k[used] / np.abs(c[used]))))
-                res, failure = None, None
-                for _halving in range(6):
-                    try:
-                        res = synthesize(system, x, gap / dist, size, params=params, jit=jit)
-                    except (ValidityError, SimulationError) as exc:  # the stroke left the model: shorter step
-                        failure, res = exc, None
-                        size /= 2
-                        continue
-                    if res.converged:
-                        break
-                    size /= 2
-                if res is None:
-                    raise failure
-            except (InvalidInputError, LieControlError) as exc:
-                raise SteeringError(
-                    f"steering stopped at {system.format_point(x)}, {dist:.3g} from the target: {exc}"
-                ) from exc
-            new_dist = float(np.linalg.norm(goal - res.final))
-            if not new_dist < dist:
-                raise SteeringError(
-                    f"steering makes no progress at {system.format_point(x)} ({dist:.3g} from the target; "
-                    f"the step's relative error was {res.error_after:.2e})"
-                )
-            x = res.final
-            states.append(x.copy())
-            steps.append(res)
-            if bar is not None:
-                bar.update(dist - new_dist)
-            # repeat the gait while it still heads for the target (the fields of many models, swimmers among
-            # them, do not depend on the position, so the same stroke keeps moving the state the same way)
-            moved = res.final - res.x0
-            while True:
-                gap = goal - x
-                dist = float(np.linalg.norm(gap))
-                if dist <= 1.5 * float(np.linalg.norm(moved)):
-                    break
-                try:
-                    nxt = simulate(system, res.stroke, x, params=params, rtol=1e-12, atol=1e-14, jit=jit).final
-                except LieControlError:
-                    break
-                step_vec = nxt - x
-                if float(np.dot(step_vec, gap)) < 0.99 * float(np.linalg.norm(step_vec)) * dist:
-                    break
-                x = nxt
-                states.append(x.copy())
-                steps.append(res)
-                if bar is not None:
-                    bar.update(dist - float(np.linalg.norm(goal - x)))
-        else:
-            raise SteeringError(f"the target was not reached in {max_steps} steps ({np.linalg.norm(goal - x):.3g} left)")
-    finally:
-        if bar is not None:
-            bar.close()
-    if not steps:
-        stroke = Stroke([1.0], np.zeros((1, system.n_inputs)), system.field_names)
-    else:
-        stroke = Stroke.concatenate([s.stroke for s in steps])
-    sim = simulate(system, stroke, start, params=params, rtol=1e-12, atol=1e-14, dense=True, jit=jit)
-    return SteerResult(stroke, np.array(states).reshape(-1, n), sim.trajectory, sim.times, x, goal, tuple(steps))
-
-
-def _optimal_steer(
-    system: DriftlessSystem, start: np.ndarray, goal: np.ndarray, params: Any, segments: int, jit: bool
-) -> SteerResult:
-    """``steer(method="optimal")``: one length-optimal stroke from ``start`` to ``goal``."""
-    import warnings
-
-    from ._optimal import optimal_stroke
-
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        res = optimal_stroke(system, start, goal, segments=segments, params=params, jit=jit)
-    if not res.converged:
-        raise SteeringError(f"no optimal stroke of {segments} segments reaches the target: {res.message}")
-    sim = simulate(system, res.stroke, start, params=params, rtol=1e-12, atol=1e-14, dense=True, jit=jit)
-    step = SynthesisResult(res.stroke, start, goal, res.final, (), np.zeros(0), np.zeros(0), res.error, res.error,
-                           res.iterations, res.converged)
-    return SteerResult(res.stroke, np.array([start, res.final]), sim.trajectory, sim.times, res.final, goal, (step,))

@@ -5,11 +5,12 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from .._errors import OptionalDependencyError
+from .._errors import ConvergenceWarning, OptionalDependencyError
 from .._stroke import Stroke, commutator_stroke
 from .common import (NOT_CONVERGED, UsageError, assignments, common_options, emit, jit_option, number,
                      system_and_point, vector, writable)
@@ -27,18 +28,42 @@ def register(sub: Any) -> None:
     st.add_argument("--amplitude", type=float, default=0.1, help="commutator amplitude (default 0.1)")
     st.add_argument("--order", type=int, default=3, help="highest prediction order (default 3)")
 
-    sy = sub.add_parser("synthesize", help="a closed stroke moving the state in a direction")
+    sy = sub.add_parser(
+        "synthesize", help="a closed stroke moving the state in a direction",
+        description="A stroke moving the state by --size times --direction (liecontrol.synthesize). A result that "
+                    "misses --tol is printed, starting with NOT CONVERGED, and the command exits with status 3.",
+    )
     common_options(sy)
     jit_option(sy)
     sy.add_argument("--direction", required=True, metavar="v1,v2,...", help="tangent vector (n numbers)")
-    sy.add_argument("--size", type=float, default=1e-3, help="displacement size (default 1e-3)")
-    sy.add_argument("--no-refine", action="store_true", help="skip the Newton refinement")
+    sy.add_argument("--size", type=float, default=1e-3,
+                    help="displacement size (default 1e-3); too small to resolve (below about 1.1e-16*max(1,|x0|)/tol) "
+                         "or beyond --max-amplitude is refused")
+    sy.add_argument("--tol", type=float, default=1e-9, help="relative accuracy of the end state (default 1e-9)")
+    sy.add_argument("--max-amplitude", type=float, default=10.0,
+                    help="largest commutator amplitude of a local synthesis (default 10); larger moves: steer")
+    sy.add_argument("--no-refine", action="store_true",
+                    help="skip the Newton refinement (exit status 3 when the unrefined stroke misses --tol)")
 
-    se = sub.add_parser("steer", help="reach a target state by repeated synthesis")
+    se = sub.add_parser(
+        "steer", help="reach a target state by repeated synthesis",
+        description="Reach the target by repeated syntheses (liecontrol.steer), each gait repeated while it heads for "
+                    "the target. A steer that runs out of --max-steps prints what it reached and exits with "
+                    "status 3.",
+    )
     common_options(se)
     jit_option(se)
     se.add_argument("--to", action="append", required=True, metavar="y=2.5", help="target coordinates (others: start)")
-    se.add_argument("--max-step", type=float, default=0.05, help="largest step (default 0.05)")
+    se.add_argument("--max-step", type=float, default=0.05,
+                    help="largest step (default 0.05); steps are also limited by --max-amplitude (the output says "
+                         "which limit set them)")
+    se.add_argument("--max-amplitude", type=float, default=0.5,
+                    help="largest commutator amplitude of one step (default 0.5)")
+    se.add_argument("--max-steps", type=int, default=500,
+                    help="budget of steps, synthesized or repeated gait cycles (default 500); a target farther than "
+                         "--max-steps times --max-step is refused")
+    se.add_argument("--tol", type=float, default=1e-8,
+                    help="distance to the target, relative to max(1, |target|), at which to stop (default 1e-8)")
 
     op = sub.add_parser(
         "optimize",
@@ -100,32 +125,52 @@ def _cmd_stroke(args: argparse.Namespace) -> None:
     emit(text, args.output)
 
 
-def _cmd_synthesize(args: argparse.Namespace) -> None:
+def _cmd_synthesize(args: argparse.Namespace) -> int:
     from .._synthesis import synthesize
 
     system, point = system_and_point(args)
     direction = vector(args.direction, "--direction")
-    res = synthesize(system, point, direction, args.size, refine=not args.no_refine, jit=args.jit)
+    if args.output:
+        writable(args.output, "-o")
+    with warnings.catch_warnings():  # a result that missed its tolerance is reported below, not warned about
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        res = synthesize(system, point, direction, args.size, refine=not args.no_refine, tol=args.tol,
+                         max_amplitude=args.max_amplitude, jit=args.jit)
     if args.format == "json":
         emit(json.dumps({"system": system.name, **res.to_dict()}, indent=2), args.output)
-        return
-    from ..report import synthesis_text
+    else:
+        from ..report import synthesis_text
 
-    emit(synthesis_text(system, res, args.size, direction, fmt=args.format), args.output)
+        emit(synthesis_text(system, res, args.size, direction, fmt=args.format), args.output)
+    return _status(res.converged, res.message.split(": ", 1)[1])
 
 
-def _cmd_steer(args: argparse.Namespace) -> None:
-    from .._synthesis import steer
+def _cmd_steer(args: argparse.Namespace) -> int:
+    from .._steer import steer
 
     system, start = system_and_point(args)
     goal = system.point(assignments(args.to, "--to"), what="--to", base=start)
-    res = steer(system, start, goal, max_step=args.max_step, progress=not args.quiet, jit=args.jit)
+    if args.output:
+        writable(args.output, "-o")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        res = steer(system, start, goal, max_step=args.max_step, max_amplitude=args.max_amplitude,
+                    max_steps=args.max_steps, tol=args.tol, progress=not args.quiet, jit=args.jit)
     if args.format == "json":
         emit(json.dumps({"system": system.name, **res.to_dict()}, indent=2), args.output)
-        return
-    from ..report import steer_text
+    else:
+        from ..report import steer_text
 
-    emit(steer_text(system, res), args.output)
+        emit(steer_text(system, res, fmt=args.format), args.output)
+    return _status(res.converged, res.message.split(": ", 1)[1])
+
+
+def _status(converged: bool, message: str) -> int:
+    """0, or after one line on standard error :data:`NOT_CONVERGED` (the result is printed already)."""
+    if converged:
+        return 0
+    print(f"liecontrol: error: not converged: {message}", file=sys.stderr)
+    return NOT_CONVERGED
 
 
 def _bounds(items: Sequence[str] | None, system: Any) -> dict[str, tuple[float, float]] | None:
@@ -153,8 +198,6 @@ def _bounds(items: Sequence[str] | None, system: Any) -> dict[str, tuple[float, 
 
 
 def _cmd_optimize(args: argparse.Namespace) -> int:
-    import warnings
-
     from .._optimal import optimal_stroke
 
     system, start = system_and_point(args)
