@@ -3,29 +3,39 @@
 from __future__ import annotations
 
 import json
+import math
 from collections import OrderedDict
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from scipy.optimize import brentq, minimize_scalar
 
 from ._bases import hall_basis
-from ._checks import check_system, positive_int, unit_interval
-from ._errors import InvalidInputError, ValidityError
+from ._checks import check_int, check_positive, check_system, positive_int, unit_interval
+from ._errors import BudgetError, InvalidInputError, ValidityError, not_converged
 from ._grid import evaluate_masked, parse_grid
+from ._loci_refine import DEFAULT_REFINE, LocusLine, describe, refine_lines
 from ._rank import DEFAULT_TOL, RankReport, rank_test
 from ._system import DriftlessSystem
+from ._threads import SYMBOLIC_LOCK
 from ._words import parse_word, word_depth
 
-__all__ = ["singular_locus", "LocusResult", "LocusPoint"]
+__all__ = ["singular_locus", "LocusResult", "LocusPoint", "check_locus_work", "DEFAULT_WORK",
+           "POINT_OVERHEAD", "DEFAULT_REFINE"]
 
-SCHEMA = "liecontrol.singular-locus/1"
+SCHEMA = "liecontrol.singular-locus/2"
 
 MEASURES = ("auto", "det", "svd")
 
-_MARGIN = 1e-6  # a sampled minimum must be this much (relatively) below a neighbour: not rounding noise
+DEFAULT_WORK = 2e9
+"""Default ``max_work`` of :func:`singular_locus`, in operations: (grid points + lines × ``refine``) × (CasADi
+instructions of the bracket function + :data:`POINT_OVERHEAD`) — about 5 s on one core of 2024."""
+
+POINT_OVERHEAD = 1000
+"""Operations counted per evaluated point besides the bracket function's instructions (the determinant or
+singular values, the grid's arrays): a lower bound of the cost of a point, so that a huge grid of a cheap
+system is refused too."""
 
 
 @dataclass(frozen=True)
@@ -109,13 +119,10 @@ class LocusResult:
     dimension : int
         ``n``.
     measure : str
-        ``"det"``: determinant of the ``n × n`` matrix of ``words``, whose
-        sign changes are refined by :func:`scipy.optimize.brentq` (and the
-        minima of ``|det| / s^n``, ``s`` the largest column norm, away from
-        sign changes — zeros of even order — by bounded minimisation);
-        ``"svd"``: smallest singular value of the matrix of all words of
-        length ≤ ``depth`` divided by its largest column norm, whose minima
-        are refined by bounded minimisation.
+        ``"det"``: determinant of the ``n × n`` matrix of ``words``, measured as
+        ``det / s^n`` (``s`` the largest norm of a word's vector, so ``|det/s^n| ≤ 1``);
+        ``"svd"``: smallest singular value of the matrix of all words of length ≤ ``depth``
+        divided by its largest column norm.
     words : tuple of str
         The words whose matrix is measured.
     values : numpy.ndarray
@@ -135,6 +142,23 @@ class LocusResult:
         The rank tolerance.
     point, params : dict of str to float
         The base point (coordinates that are not axes) and parameter values.
+    lines : tuple of LocusLine
+        What the adaptive refinement showed on each line of the first axis
+        (one for a 1-D slice): the samples, the located minima, the spacing,
+        the curvature bound, the unresolved and unsearched intervals.
+    findings : tuple of str
+        What was shown, one clause each (:attr:`conclusion` joins them); the
+        last starts with ``"INCONCLUSIVE"`` when something is left open.
+    converged : bool
+        True when the answer is conclusive: every local minimum is a rank drop
+        or shown positive, every cell passes the curvature test, every sign
+        change is refined. False: :func:`singular_locus` warned
+        (:class:`~liecontrol.ConvergenceWarning`) and the command line exits
+        with status 3.
+    refine : int
+        The cap on the evaluations added per line.
+    estimate : float
+        The work estimated before evaluating, in operations (see :data:`DEFAULT_WORK`).
     """
 
     system: str
@@ -152,6 +176,16 @@ class LocusResult:
     tol: float
     point: dict[str, float]
     params: dict[str, float]
+    lines: tuple[LocusLine, ...] = ()
+    findings: tuple[str, ...] = ()
+    converged: bool = True
+    refine: int = DEFAULT_REFINE
+    estimate: float = 0.0
+
+    @property
+    def conclusion(self) -> str:
+        """What was shown on the slice, in one paragraph (the :attr:`findings` joined)."""
+        return "; ".join(self.findings)
 
     @property
     def roots(self) -> np.ndarray:
@@ -172,6 +206,8 @@ class LocusResult:
         )
         if self.invalid_points:
             text += f"; {self.invalid_points} sampled point(s) outside the model's validity"
+        if not self.converged:
+            text += "; inconclusive"
         return text + ")"
 
     def __str__(self) -> str:
@@ -181,13 +217,15 @@ class LocusResult:
         return locus_text(self)
 
     def to_dict(self) -> dict[str, Any]:
-        """A JSON-serialisable dictionary (schema ``liecontrol.singular-locus/1``); NaN becomes ``None``.
+        """A JSON-serialisable dictionary (schema ``liecontrol.singular-locus/2``); NaN becomes ``None``.
 
         Returns
         -------
         dict
-            The fields of the result (``values`` as nested lists) and
-            ``points``, each as :meth:`LocusPoint.to_dict`.
+            The fields of the result (``values`` as nested lists),
+            ``points``, each as :meth:`LocusPoint.to_dict`, ``lines``, each
+            as :meth:`LocusLine.to_dict`, ``converged``, ``findings`` and
+            ``conclusion`` (what was shown).
         """
         vals = np.where(np.isfinite(self.values), self.values, None).tolist()
         return json.loads(
@@ -209,6 +247,12 @@ class LocusResult:
                     "invalid_points": self.invalid_points,
                     "discarded": self.discarded,
                     "points": [p.to_dict() for p in self.points],
+                    "converged": self.converged,
+                    "conclusion": self.conclusion,
+                    "findings": list(self.findings),
+                    "refine": self.refine,
+                    "estimate": self.estimate,
+                    "lines": [ln.to_dict() for ln in self.lines],
                 }
             )
         )
@@ -219,6 +263,59 @@ def _relative_sigma(mats: np.ndarray) -> np.ndarray:
     norms = np.linalg.norm(mats, axis=-1).max(axis=-1)
     sv = np.linalg.svd(mats, compute_uv=False).min(axis=-1)
     return np.where(norms > 0, sv / np.where(norms > 0, norms, 1.0), 0.0)
+
+
+def _normalised_det(mats: np.ndarray) -> np.ndarray:
+    """``det / s^n`` of each ``(n, n)`` matrix, ``s`` its largest row norm (0 for a zero matrix); in [-1, 1]."""
+    n = mats.shape[-1]
+    scales = np.linalg.norm(mats, axis=-1).max(axis=-1)
+    det = np.linalg.det(mats)
+    return np.where(scales > 0, det / np.where(scales > 0, scales, 1.0) ** n, 0.0)
+
+
+def check_locus_work(
+    sizes: Sequence[int], *, refine: int, max_work: float, instructions: float = 0.0
+) -> float:
+    """The work of a singular locus estimated before evaluating, refused above ``max_work``.
+
+    Parameters
+    ----------
+    sizes : sequence of int
+        The number of samples of each axis (the first axis is scanned; the others make its lines).
+    refine : int
+        The cap on the evaluations added per line.
+    max_work : float
+        The budget of work, in operations.
+    instructions : float, default 0
+        CasADi instructions of the bracket function per point (0: the check before the system's
+        function is built, on :data:`POINT_OVERHEAD` alone).
+
+    Returns
+    -------
+    float
+        The estimate ``(Π sizes + Π sizes[1:] × refine) × (instructions + POINT_OVERHEAD)``.
+
+    Raises
+    ------
+    BudgetError
+        When the estimate is above ``max_work``; the message names the estimate and the arguments
+        (``max_work``/``--max-work``, ``refine``/``--refine``, the axes' sizes) that change it.
+    """
+    points = math.prod(int(s) for s in sizes)
+    lines = math.prod(int(s) for s in sizes[1:])
+    cost = float(instructions) + POINT_OVERHEAD
+    estimate = (points + lines * refine) * cost
+    if estimate > max_work:
+        grid = " × ".join(str(int(s)) for s in sizes)
+        raise BudgetError(
+            f"the singular locus over a grid of {grid} point(s) would cost about {estimate:.3g} operations "
+            f"({points} grid point(s) and up to {refine} refinement evaluation(s) on each of {lines} line(s), "
+            f"{cost:.3g} operations each), above the budget `max_work` = {max_work:.3g}; sample fewer points, "
+            f"lower `refine` (--refine), or raise `max_work` (--max-work {estimate:.2g})",
+            estimate=estimate,
+            budget=max_work,
+        )
+    return estimate
 
 
 def singular_locus(
@@ -232,6 +329,9 @@ def singular_locus(
     measure: str = "auto",
     xtol: float = 1e-14,
     extra_depth: int = 3,
+    refine: int = DEFAULT_REFINE,
+    max_work: float = DEFAULT_WORK,
+    strict: bool = False,
 ) -> LocusResult:
     """Locate where the rank of the brackets of length ≤ ``depth`` drops, on a 1-D or 2-D slice.
 
@@ -242,7 +342,8 @@ def singular_locus(
     over : mapping of str to array_like (n_a,)
         One or two axes (state variables or parameters) and their sample
         values. Roots are searched along the first axis — on each grid line
-        of the first axis for a 2-D slice — between consecutive samples.
+        of the first axis for a 2-D slice — and the samples are refined
+        adaptively between the given ones.
     at : mapping or array_like (n,), optional
         The base point (coordinates that are not axes).
     params : mapping of str to float, optional
@@ -254,14 +355,14 @@ def singular_locus(
     measure : {"auto", "det", "svd"}
         ``"det"``: the determinant of the ``n × n`` matrix of the spanning
         brackets of length ≤ ``k`` at the reference grid point (the sampled
-        point of largest relative smallest singular value); its sign changes
-        between samples are refined by :func:`scipy.optimize.brentq`, and
-        sampled minima of ``|det| / s^n`` (``s`` the largest column norm)
-        that are not next to a sign change — zeros of even order — by
-        bounded minimisation.
+        point of largest relative smallest singular value), as ``det / s^n``
+        (``s`` the largest norm of a word's vector); its sign changes are
+        refined by :func:`scipy.optimize.brentq`, its local minima by bounded
+        minimisation of ``sign(det)·det`` (a negative minimum: two roots in
+        one cell; a minimum at 0: a double root or a tangency).
         ``"svd"``: the smallest singular value of the matrix of all Hall
         words of length ≤ ``k``, relative to its largest column norm; its
-        minima along the first axis are refined by bounded minimisation.
+        local minima are refined by bounded minimisation.
         ``"auto"``: ``"det"`` when the Hall basis up to ``k`` has exactly
         ``n`` words, else ``"svd"``.
     xtol : float, default 1e-14
@@ -269,12 +370,25 @@ def singular_locus(
     extra_depth : int, default 3
         At each located point, :func:`rank_test` with ``max_depth = depth +
         extra_depth`` finds the higher brackets that restore the rank.
+    refine : int, default 300
+        The most evaluations of the measure added on one line (cell splitting,
+        minimisation, root finding); 0 searches the given samples only. When
+        it is spent with work left, the result is inconclusive.
+    max_work : float, default :data:`DEFAULT_WORK` (2e9)
+        The most work, in operations: ``(grid points + lines × refine) ×
+        (instructions of the bracket function + 1000)``, estimated before
+        anything is evaluated.
+    strict : bool, default False
+        Raise :class:`~liecontrol.ConvergenceError` instead of warning when
+        the answer is inconclusive.
 
     Returns
     -------
     LocusResult
         The sampled measure, the located points (with, at each, the rank at
-        ``depth``, the growth vector and the restoring words).
+        ``depth``, the growth vector and the restoring words), and what the
+        refinement showed (:attr:`LocusResult.lines`,
+        :attr:`LocusResult.conclusion`, :attr:`LocusResult.converged`).
 
     Raises
     ------
@@ -282,24 +396,47 @@ def singular_locus(
         For bad axes (unknown names are listed with the valid ones), fewer
         than ``n`` Hall words up to ``depth``, or a slice where the brackets
         of length ≤ ``depth`` span at no valid sampled point.
+    BudgetError
+        When the estimated work is above ``max_work`` (before the grid is
+        allocated or evaluated).
+    ConvergenceError
+        With ``strict``, when the answer is inconclusive.
+
+    Warns
+    -----
+    ConvergenceWarning
+        When the answer is inconclusive (``converged`` is False).
 
     Notes
     -----
-    A candidate is kept only where :func:`rank_test` at ``depth`` gives a
-    rank below ``n``; others are counted in ``discarded``. A sampled minimum
-    of the magnitude is a candidate when it is below half the largest
-    magnitude on its line and clearly (relatively ``1e-6``) below a
-    neighbour, so that the rounding noise of a constant measure is not
-    refined. With more Hall
-    words than ``n`` the rank generically drops on a set of codimension
-    greater than one, which a 1-D slice misses; the ``"svd"`` measure still
-    finds the points the slice meets. Sampled points outside the model's
-    validity are skipped (NaN in ``values``).
+    Between two samples of the same sign, the measure ``m`` can vanish only
+    by a dip: with ``|m''| ≤ M`` on a cell of width ``h`` whose smaller end
+    magnitude is ``a``, ``m ≥ a − M h²/8`` there. A cell is split until
+    ``8a/h²`` is at least 4 times the second differences of the samples
+    around it; a sampled local minimum next to a cell that fails the test is
+    located by Brent's bounded minimisation and classified by the rank test
+    at ``depth``: a rank drop (a point of the locus), clearly positive (full
+    rank, not within a factor 100 of ``tol``, the minimisation converged) or
+    inconclusive. What was shown — the spacing reached, the smallest
+    magnitude, the curvature a hidden pair of roots would need, what is left
+    open — is in :attr:`LocusResult.findings`. A candidate is kept only
+    where :func:`rank_test` at ``depth`` gives a rank below ``n``; others
+    are counted in ``discarded``. With more Hall words than ``n`` the rank
+    generically drops on a set of codimension greater than one, which a 1-D
+    slice misses; the ``"svd"`` measure still finds the points the slice
+    meets. Sampled points outside the model's validity are skipped (NaN in
+    ``values``); intervals next to them are reported as not searched.
     """
     check_system(system)
-    grid = parse_grid(system, over, at, params, max_axes=2)
     k = positive_int(depth, "depth")
     extra = positive_int(extra_depth, "extra_depth")
+    refine_v = check_int(refine, "refine", minimum=0)
+    work_v = check_positive(max_work, "max_work", what="operations, e.g. 2e9")
+    strict_v = bool(strict)
+    if isinstance(over, Mapping):  # the work is bounded before the grid is allocated
+        check_locus_work([len(v) if hasattr(v, "__len__") else 1 for v in over.values()], refine=refine_v,
+                           max_work=work_v)
+    grid = parse_grid(system, over, at, params, max_axes=2)
     tol_v = DEFAULT_TOL if tol is None else unit_interval(tol, "tol", " (a relative tolerance, e.g. 1e-8)")
     try:
         xtol_v = float(xtol)
@@ -317,6 +454,9 @@ def singular_locus(
             "can never span; raise the depth"
         )
     kind = ("det" if len(words) == n else "svd") if measure == "auto" else measure
+    with SYMBOLIC_LOCK:
+        instructions = system.evaluator.function(tuple(words)).n_instructions()
+    estimate = check_locus_work(grid.shape, refine=refine_v, max_work=work_v, instructions=instructions)
 
     vals, ok = evaluate_masked(system, words, grid.points, grid.pmat)  # (N, K, n)
     if not ok.any():
@@ -343,97 +483,87 @@ def singular_locus(
         cols = [words.index(w) for w in det_words]
         values = np.full(grid.size, np.nan)
         values[ok] = np.linalg.det(vals[ok][:, cols, :])
+        measured = np.full(grid.size, np.nan)
+        measured[ok] = _normalised_det(vals[ok][:, cols, :])
     else:
         det_words = tuple(words)
         values = sigma
+        measured = sigma
     values = values.reshape(grid.shape)
+    measured = measured.reshape(grid.shape)
 
     first = grid.axes[names[0]]
-    order = np.argsort(first, kind="stable")
-    t_sorted = first[order]
     lines = [()] if len(names) == 1 else [(j,) for j in range(grid.shape[1])]
+    base = np.array([np.ravel_multi_index((0,) + line, grid.shape) for line in lines], dtype=int)
+    axis_index = system.state_names.index(names[0]) if grid.kinds[names[0]] == "state" else None
+    param_index = system.param_names.index(names[0]) if axis_index is None else None
 
-    def state_and_params(t: float, line: tuple[int, ...]) -> tuple[np.ndarray, dict[str, float]]:
-        flat = np.ravel_multi_index((int(order[0]),) + line, grid.shape)
-        x = grid.points[flat].copy()
-        p = {nm: float(v) for nm, v in zip(system.param_names, grid.pmat[:, flat])}
-        if grid.kinds[names[0]] == "state":
-            x[system.state_names.index(names[0])] = t
+    def states(line_ids: np.ndarray, ts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The states ``(B, n)`` and parameter columns ``(p, B)`` at first-axis values ``ts`` on lines ``line_ids``."""
+        pts = grid.points[base[line_ids]].copy()
+        pmat = grid.pmat[:, base[line_ids]].copy()
+        if axis_index is not None:
+            pts[:, axis_index] = ts
         else:
-            p[names[0]] = float(t)
-        return x, p
+            pmat[param_index, :] = ts
+        return pts, pmat
 
-    def measure_at(t: float, line: tuple[int, ...]) -> float:
+    def state_and_params(t: float, line: int) -> tuple[np.ndarray, dict[str, float]]:
+        pts, pmat = states(np.array([line]), np.array([t]))
+        return pts[0], {nm: float(v) for nm, v in zip(system.param_names, pmat[:, 0])}
+
+    def batch(line_ids: np.ndarray, ts: np.ndarray) -> np.ndarray:
+        """The measure at many points (padded to a power of two: few distinct mapped functions)."""
+        count = ts.size
+        size = 1 if count == 1 else 1 << (count - 1).bit_length()
+        pad = np.concatenate([np.arange(count), np.full(size - count, count - 1)]).astype(int)
+        pts, pmat = states(line_ids[pad], ts[pad])
+        mats, good = evaluate_masked(system, det_words, pts, pmat)
+        out = np.full(size, np.nan)
+        if good.any():
+            out[good] = _normalised_det(mats[good]) if kind == "det" else _relative_sigma(mats[good])
+        return out[:count]
+
+    def point(line: int, t: float) -> float:
+        return float(batch(np.array([line]), np.array([t]))[0])
+
+    def decide(line: int, t: float, value: float, converged: bool) -> tuple[str, str]:
         x, p = state_and_params(t, line)
-        mat = system.evaluate(list(det_words), x, p)  # (K, n); raises ValidityError outside the model
-        return float(np.linalg.det(mat)) if kind == "det" else float(_relative_sigma(mat[None])[0])
+        try:
+            report = rank_test(system, x, depth=k, params=p, tol=tol_v)
+        except ValidityError:
+            return "inconclusive", "outside the model's validity"
+        if report.rank < n:
+            return "root", f"rank {report.rank} < {n} at depth {k}"
+        if report.close:
+            return "inconclusive", f"full rank, but close to tol={tol_v:g} ({report.close_reason})"
+        if not converged:
+            return "inconclusive", "the minimisation did not converge"
+        return "positive", f"full rank (smallest normalised singular value {report.min_singular_value:.3g})"
 
-    def magnitude_at(t: float, line: tuple[int, ...]) -> float:
-        """|det| / s^n (s the largest column norm), or the relative smallest singular value: ≥ 0, 0 on the locus."""
-        x, p = state_and_params(t, line)
-        mat = system.evaluate(list(det_words), x, p)
-        if kind == "svd":
-            return float(_relative_sigma(mat[None])[0])
-        s = float(np.linalg.norm(mat, axis=1).max())
-        return abs(float(np.linalg.det(mat))) / s**n if s > 0 else 0.0
+    span = float(first.max() - first.min()) or 1.0
+    other = names[1] if len(names) == 2 else None
+    refined = refine_lines(
+        [first] * len(lines),
+        [measured[(slice(None),) + line] for line in lines],
+        [{other: float(grid.axes[other][line[0]])} if other else {} for line in lines],
+        batch=batch,
+        point=point,
+        decide=decide,
+        signed=kind == "det",
+        refine=refine_v,
+        floor=max(16 * xtol_v, 1e-9 * span),
+        xtol=xtol_v,
+    )
 
-    if kind == "det":
-        sel = vals[:, [words.index(w) for w in det_words], :]
-        scales = np.linalg.norm(sel, axis=2).max(axis=1)
-        mags = np.full(grid.size, np.nan)
-        mags[ok] = np.abs(values.ravel()[ok]) / np.where(scales[ok] > 0, scales[ok], 1.0) ** n
-        mags = mags.reshape(grid.shape)
-    else:
-        mags = values
-
-    candidates: list[tuple[float, tuple[int, ...]]] = []
-    discarded = 0
-    for line in lines:
-        v = values[(slice(None),) + line][order]
-        m = mags[(slice(None),) + line][order]
-        good = np.isfinite(v)
-        top = float(np.max(m[good])) if good.any() else 0.0
-        for i in range(len(v)):
-            if not good[i]:
-                continue
-            if v[i] == 0.0:
-                candidates.append((float(t_sorted[i]), line))
-                continue
-            has_left, has_right = i > 0 and good[i - 1], i + 1 < len(v) and good[i + 1]
-            if kind == "det":
-                if has_right and v[i] * v[i + 1] < 0:
-                    try:
-                        root = brentq(measure_at, t_sorted[i], t_sorted[i + 1], args=(line,), xtol=xtol_v,
-                                      rtol=4 * np.finfo(float).eps, maxiter=500)
-                    except (ValidityError, ValueError):
-                        discarded += 1
-                        continue
-                    candidates.append((float(root), line))
-                    continue
-                if (has_left and v[i - 1] * v[i] < 0) or (has_right and v[i] * v[i + 1] <= 0):
-                    continue  # next to a sign change: that root is found by brentq
-            # a minimum of the magnitude: a zero without sign change (svd measure, or a double root of det)
-            left = m[i - 1] if has_left else np.inf
-            right = m[i + 1] if has_right else np.inf
-            others = [u for u in (left, right) if np.isfinite(u)]
-            if not others or m[i] > min(others) or m[i] >= (1 - _MARGIN) * max(others) or m[i] > 0.5 * top:
-                continue  # not a significant minimum (rounding noise on a plateau, or far from zero)
-            lo = t_sorted[i - 1] if has_left else t_sorted[i]
-            hi = t_sorted[i + 1] if has_right else t_sorted[i]
-            best = float(t_sorted[i])
-            if hi > lo:
-                try:
-                    res = minimize_scalar(magnitude_at, bounds=(lo, hi), args=(line,), method="bounded",
-                                          options={"xatol": xtol_v, "maxiter": 500})
-                except ValidityError:
-                    discarded += 1
-                    continue
-                if res.fun <= m[i]:
-                    best = float(res.x)
-            candidates.append((best, line))
-
+    candidates: list[tuple[float, int]] = []
+    for j, ln in enumerate(refined):
+        candidates += [(t, j) for t in ln.roots]
+        candidates += [(m.t, j) for m in ln.minima if m.kind == "root"]
+    candidates.sort(key=lambda c: (c[1], c[0]))
+    discarded = sum(ln.lost for ln in refined)
     points: list[LocusPoint] = []
-    kept: list[tuple[float, tuple[int, ...]]] = []
+    kept: list[tuple[float, int]] = []
     for t, line in candidates:
         if any(ln == line and abs(t - u) <= 100 * xtol_v + 1e-12 * abs(t) for u, ln in kept):
             continue
@@ -442,16 +572,17 @@ def singular_locus(
         try:
             at_depth = rank_test(system, x, depth=k, params=p, tol=tol_v)
             restore = rank_test(system, x, max_depth=k + extra, params=p, tol=tol_v)
-            value = measure_at(t, line)
+            mat = system.evaluate(list(det_words), x, p)
         except ValidityError:
             discarded += 1
             continue
         if at_depth.rank >= n:
             discarded += 1
             continue
+        value = float(np.linalg.det(mat)) if kind == "det" else float(_relative_sigma(mat[None])[0])
         coords = {names[0]: float(t)}
-        if len(names) == 2:
-            coords[names[1]] = float(grid.axes[names[1]][line[0]])
+        if other:
+            coords[other] = float(grid.axes[other][lines[line][0]])
         points.append(
             LocusPoint(
                 coordinates=coords,
@@ -465,8 +596,11 @@ def singular_locus(
                 report=restore,
             )
         )
+    label = f"det/s^{n}" if kind == "det" else "σ_min/s"
+    findings = describe(refined, names[0], label, len(points), tol_v)
+    converged = all(ln.conclusive for ln in refined)
     values.setflags(write=False)
-    return LocusResult(
+    result = LocusResult(
         system=system.name,
         axes=grid.axes,
         axis_kinds=dict(grid.kinds),
@@ -482,4 +616,12 @@ def singular_locus(
         tol=tol_v,
         point={nm: float(v) for nm, v in zip(system.state_names, grid.base_point) if nm not in grid.axes},
         params={nm: v for nm, v in grid.base_params.items() if nm not in grid.axes},
+        lines=tuple(refined),
+        findings=findings,
+        converged=converged,
+        refine=refine_v,
+        estimate=estimate,
     )
+    if not converged:
+        not_converged(f"singular_locus of {system.name!r} is inconclusive: {findings[-1]}", strict=strict_v)
+    return result

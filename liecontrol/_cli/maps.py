@@ -28,8 +28,15 @@ def register(sub: Any) -> None:
 
     lo = sub.add_parser("singular-locus", help="where the rank at a depth drops, on a 1-D or 2-D slice")
     common_options(lo, formats=("text", "json"))
-    lo.add_argument("--vary", action="append", required=True, metavar="NAME=START:STOP[:N]", help="an axis")
+    lo.add_argument("--vary", action="append", required=True, metavar="NAME=START:STOP[:N]",
+                    help="an axis (N default 21; a second --vary makes a 2-D slice, searched along the first axis)")
     lo.add_argument("--depth", type=int, required=True, help="the depth whose rank drop is located")
+    lo.add_argument("--refine", type=int, metavar="N",
+                    help="most evaluations added per line of the first axis by the adaptive refinement "
+                         "(default 300; 0: the grid only)")
+    lo.add_argument("--max-work", type=float, metavar="OPS",
+                    help="most work, in operations: (grid points + lines x refine) x (instructions per point "
+                         "+ 1000), estimated before evaluating (default 2e9)")
 
     sw.set_defaults(run=_cmd_sweep)
     lo.set_defaults(run=_cmd_locus)
@@ -81,16 +88,42 @@ def _cmd_sweep(args: argparse.Namespace) -> None:
     emit(repr(result), args.output)
 
 
-def _cmd_locus(args: argparse.Namespace) -> None:
+def _cmd_locus(args: argparse.Namespace) -> int:
+    import math
+    import sys
+    import warnings
+
+    from .._errors import ConvergenceWarning
+    from .._loci import DEFAULT_REFINE, DEFAULT_WORK, check_locus_work, singular_locus
+    from .common import NOT_CONVERGED
+
+    refine = DEFAULT_REFINE if args.refine is None else args.refine
+    max_work = DEFAULT_WORK if args.max_work is None else args.max_work
+    if refine < 0:
+        raise UsageError(f"--refine must be >= 0 (0: the grid only), got {refine}")
+    if not (math.isfinite(max_work) and max_work > 0):
+        raise UsageError(f"--max-work must be a positive number of operations, e.g. 2e9, got {args.max_work}")
+    sizes = []  # the grid's size, bounded before vary() allocates it (vary() reads and checks the items)
+    for item in args.vary:
+        parts = item.partition("=")[2].split(":")
+        try:
+            sizes.append(max(int(float(parts[2])), 1) if len(parts) == 3 else 21)
+        except (ValueError, OverflowError):
+            sizes.append(1)
+    check_locus_work(sizes, refine=refine, max_work=max_work)
     over = vary(args.vary)
     system = load_system(args.system, **assignments(args.param, "--param"))
     at = assignments(args.at, "--at")
-    from .._loci import singular_locus
-
-    result = singular_locus(system, over, at=at, depth=args.depth)
+    with warnings.catch_warnings():  # an inconclusive result is reported below, not warned about
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        result = singular_locus(system, over, at=at, depth=args.depth, refine=refine, max_work=max_work)
     if args.format == "json":
         emit(json.dumps(result.to_dict(), indent=2), args.output)
-        return
-    emit(str(result), args.output)
+    else:
+        emit(str(result), args.output)
+    if not result.converged:
+        print(f"liecontrol: error: the singular locus is inconclusive: {result.findings[-1]}", file=sys.stderr)
+        return NOT_CONVERGED
+    return 0
 
 

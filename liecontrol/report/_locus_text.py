@@ -24,8 +24,11 @@ def locus_text(result: "LocusResult") -> str:
         A header (system, depth, slice, measure and its words, base point),
         one line per located point (its coordinates to 12 significant
         digits, the rank at the depth, the growth vector and the depth and
-        brackets that restore the rank), and the counts of invalid sampled
-        points and discarded candidates when there are any.
+        brackets that restore the rank), the counts of invalid sampled
+        points and discarded candidates when there are any, and what was
+        shown (:attr:`~liecontrol.LocusResult.findings`, one per line: the
+        resolution reached, the curvature a hidden pair of roots would need,
+        what is left inconclusive).
     """
     grid = " × ".join(f"{nm} in [{v.min():.6g}, {v.max():.6g}] ({v.size})" for nm, v in result.axes.items())
     lines = [
@@ -35,7 +38,7 @@ def locus_text(result: "LocusResult") -> str:
     if result.point:
         lines.append("at " + ", ".join(f"{k}={v:.6g}" for k, v in result.point.items()))
     if not result.points:
-        lines.append(f"no point where the rank at depth {result.depth} drops below {result.dimension}")
+        lines.append(f"no point where the rank at depth {result.depth} drops below {result.dimension} was found")
     for p in result.points:
         where = ", ".join(f"{k}={v:.12g}" for k, v in p.coordinates.items())
         restore = (
@@ -50,4 +53,7 @@ def locus_text(result: "LocusResult") -> str:
         lines.append(f"{result.invalid_points} sampled point(s) lie outside the model's validity")
     if result.discarded:
         lines.append(f"{result.discarded} candidate(s) discarded (full rank there, or outside the validity)")
+    if result.findings:
+        lines.append("shown:" if result.converged else "shown (inconclusive):")
+        lines += [f"  - {f}" for f in result.findings]
     return "\n".join(lines)
