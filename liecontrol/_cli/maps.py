@@ -4,11 +4,14 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
+import sys
+from pathlib import Path
 from typing import Any
 
 from .._registry import load_system
 from .._stroke import commutator_stroke
-from .common import UsageError, assignments, common_options, emit, jit_option, vary, writable
+from .common import UsageError, assignments, common_options, emit, jit_option, require_matplotlib, vary, writable
 
 __all__ = ["register"]
 
@@ -22,9 +25,13 @@ def register(sub: Any) -> None:
     sw.add_argument("--depth", type=int, help="bracket depth (default: raise until full rank)")
     sw.add_argument("--word", metavar="WORD", help="sweep the displacement of this commutator stroke instead")
     sw.add_argument("--amplitude", type=float, default=0.1, help="commutator amplitude (default 0.1)")
-    sw.add_argument("--plot", metavar="FILE.png", help="also save a plot")
+    sw.add_argument("--plot", metavar="FILE.png",
+                    help="also save a plot (format from the extension, .png by default; a directory: DIR/sweep.png)")
+    sw.add_argument("--rows", type=int, default=20, metavar="N",
+                    help="rows of the text table (default 20: the first and last 10; 0: every row)")
     sw.add_argument("--workers", type=int, default=None,
-                    help="worker processes (default 0: in this process, batches on one CasADi thread per CPU)")
+                    help="worker processes, each building the system once (default 0: in this process, batches "
+                         "on one CasADi thread per CPU)")
 
     lo = sub.add_parser("singular-locus", help="where the rank at a depth drops, on a 1-D or 2-D slice")
     common_options(lo, formats=("text", "json"))
@@ -47,7 +54,12 @@ def _cmd_sweep(args: argparse.Namespace) -> None:
     system = load_system(args.system, **assignments(args.param, "--param"))
     at = assignments(args.at, "--at")
     from .._sweep import sweep
+    from .._sweep_tasks import process_pool
 
+    if args.workers is not None and args.workers < 0:
+        raise UsageError(f"--workers must be >= 0, got {args.workers}")
+    if args.rows < 0:
+        raise UsageError(f"--rows must be >= 0 (0: every row), got {args.rows}")
     stroke = None
     if args.word:
         word, amp = args.word, args.amplitude
@@ -55,37 +67,61 @@ def _cmd_sweep(args: argparse.Namespace) -> None:
             stroke = lambda amplitude: commutator_stroke(system, word, amplitude)  # noqa: E731
         else:
             stroke = commutator_stroke(system, word, amp)
-    if args.plot:
-        writable(args.plot, "--plot")
+    plot = _plot_path(args.plot) if args.plot else None  # checked before the computation
+    output = writable(args.output, "-o") if args.output else None
+    if plot is not None and output is not None and plot.resolve() == output.resolve():
+        raise UsageError(f"--plot and -o name the same file {str(output)!r}")
     executor: Any = "auto" if args.workers is None else None
-    if args.workers is not None and args.workers < 0:
-        raise UsageError(f"--workers must be >= 0, got {args.workers}")
     if args.workers:
-        from concurrent.futures import ProcessPoolExecutor
-
-        executor = ProcessPoolExecutor(args.workers)
+        executor = process_pool(system, args.workers)  # every worker builds the system once
     try:
         result = sweep(system, over, at=at, stroke=stroke, depth=args.depth, executor=executor, jit=args.jit,
                        progress=False if args.quiet else None)
     finally:
         if executor not in (None, "auto"):
             executor.shutdown()
-    if args.plot:
-        result.plot(args.plot)
     if args.format == "csv":
-        if args.output:
-            result.to_csv(writable(args.output, "-o"))
-        else:
-            import io
+        import io
 
-            buf = io.StringIO()
-            result.to_csv(buf)
-            emit(buf.getvalue(), None)
-        return
-    if args.format == "json":
-        emit(json.dumps(result.to_dict(), indent=2), args.output)
-        return
-    emit(repr(result), args.output)
+        buf = io.StringIO()
+        result.to_csv(buf)
+        text = buf.getvalue()
+    elif args.format == "json":
+        text = json.dumps(result.to_dict(), indent=2)
+    else:
+        text = result.table(args.rows, "--format csv (or --rows 0) gives every row")
+        if plot is not None:
+            text += f"\n\nplot written to {plot}"
+    if plot is not None:
+        result.plot(plot)  # an InvalidInputError (exit 2) when it cannot be written; nothing else is written
+    try:
+        emit(text, None if output is None else str(output))
+    except UsageError:
+        if plot is not None:
+            plot.unlink(missing_ok=True)
+        raise
+    if plot is not None and args.format != "text":
+        print(f"liecontrol: plot written to {plot}", file=sys.stderr)
+
+
+def _plot_path(option: str) -> Path:
+    """The file ``--plot`` writes: ``DIR/sweep.png`` for a directory, ``.png`` added to a name without extension
+    (as ``SweepResult.plot`` does); the format is checked before the sweep is computed."""
+    require_matplotlib("--plot")
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    path = Path(option)
+    if path.is_dir():
+        path = path / "sweep.png"
+    elif option.endswith(("/", os.sep)):
+        raise UsageError(f"--plot: the directory {option!r} does not exist")
+    elif not path.suffix:
+        path = path.with_name(path.name + ".png")
+    formats = sorted(FigureCanvasAgg.get_supported_filetypes())
+    if path.suffix[1:].lower() not in formats:
+        raise UsageError(f"--plot: {option!r} has the extension {path.suffix!r}, which is not an image format; "
+                         f"use one of {', '.join('.' + f for f in formats)}")
+    return writable(str(path), "--plot")
 
 
 def _cmd_locus(args: argparse.Namespace) -> int:
