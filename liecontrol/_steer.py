@@ -110,8 +110,8 @@ class SteerResult:
         """One line: how long the steps were and what limited them (``max_step`` has no effect when
         ``max_amplitude`` sets a shorter step)."""
         counts = Counter(limit.split(",")[0] for limit in self.limits)
-        values = {"max_step": f"max_step = {self.max_step:g}", "max_amplitude": f"max_amplitude = {self.max_amplitude:g}",
-                  "distance": "the remaining distance"}
+        values = {"max_step": f"max_step = {self.max_step:g}", "distance": "the remaining distance",
+                  "max_amplitude": f"max_amplitude = {self.max_amplitude:g}"}
         set_by = ", ".join(f"{values.get(k, k)} in {c} of {len(self.limits)}" for k, c in counts.most_common())
         halved = sum(", halved" in limit for limit in self.limits)
         return (f"steps of up to {self.largest_step:.3g} (max_step {self.max_step:g}); step length set by "
@@ -266,7 +266,8 @@ def steer(
     max_amplitude = check_positive(max_amplitude, "max_amplitude")
     tol = unit_interval(tol, "tol", " (a relative distance, e.g. 1e-8)")
     if tol < MIN_TOL:
-        raise InvalidInputError(f"`tol` must be >= {MIN_TOL:g} (closer, the rounding of the state decides), got {tol!r}")
+        raise InvalidInputError(f"`tol` must be >= {MIN_TOL:g} (closer, the rounding of the state decides), "
+                                f"got {tol!r}")
     max_steps = positive_int(max_steps, "max_steps")
     progress, strict = check_bool(progress, "progress"), check_bool(strict, "strict")
     if method not in ("brackets", "optimal"):
@@ -283,8 +284,8 @@ def steer(
         needed = int(np.ceil(distance / max_step))
         raise BudgetError(
             f"the target is {distance:.3g} away: steps of at most `max_step` = {max_step:g} (--max-step) need at "
-            f"least {needed} of them, above `max_steps` = {max_steps} (--max-steps); raise max_steps or max_step, "
-            "or use method='optimal' (liecontrol optimize) for one stroke",
+            f"least {needed} of them, above the budget `max_steps` = {max_steps} (--max-steps); raise max_steps or "
+            "max_step, or use method='optimal' (liecontrol optimize) for one stroke",
             estimate=needed, budget=max_steps,
         )
     x = start.copy()

@@ -119,8 +119,8 @@ class SynthesisResult:
                            f"about {floor:.1g} at this size: use a larger size or a larger tolerance")
         amplitude = float(np.max(np.abs(self.amplitudes), initial=0.0))
         return text + (f" after {self.iterations} Newton iteration(s) (largest amplitude {amplitude:.3g}); the "
-                       "size may be beyond the reach of a local synthesis here: use a smaller size, or for larger moves "
-                       "steer or method='optimal' (liecontrol steer, liecontrol optimize)")
+                       "size may be beyond the reach of a local synthesis here: use a smaller size, or for larger "
+                       "moves steer or method='optimal' (liecontrol steer, liecontrol optimize)")
 
     def __repr__(self) -> str:
         return (f"SynthesisResult(converged={self.converged}, error_after={self.error_after:.3g}, tol={self.tol:.2g}, "
@@ -360,7 +360,9 @@ def synthesize_quiet(
 
     Parameters
     ----------
-    system, x0, direction, size, params, refine, tol, max_iter, max_depth, rtol, atol, jit, method, segments, max_amplitude
+    system, x0, direction, size, params, refine, tol, max_iter, max_depth, rtol, atol, jit, method, segments
+        As in :func:`synthesize`.
+    max_amplitude : float
         As in :func:`synthesize`.
 
     Returns
@@ -413,6 +415,8 @@ def synthesize_quiet(
     words = list(report.spanning)
     depths = np.array([word_depth(parse_word(w)) for w in words])
     closed = not np.any(np.abs(coeffs[depths == 1]) > 1e-12 * np.abs(coeffs).max())
+    if method == "brackets":  # refused before the (costlier) closed basis; checked again in the words used
+        _check_reach(words, coeffs, depths, size, max_amplitude)
     if method == "optimal":
         return _optimal_synthesis(system, point, d, size, closed, words, coeffs, params, tol, segments, jit)
     if closed:

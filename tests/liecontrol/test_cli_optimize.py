@@ -70,16 +70,87 @@ def test_figures(capsys, tmp_path):
     assert all(p.read_bytes().startswith(b"\x89PNG") for p in folder.iterdir())
 
 
-def test_not_converged_exits_1(capsys, tmp_path):
+NOT_CONVERGED = [*HEIS, "--direction", "0,0,1", "--size", "1", "--closed", "--bound", "x=-0.05:0.05", "--bound",
+                 "y=-0.05:0.05"]
+
+
+def test_not_converged_exits_3(capsys, tmp_path):
     folder = tmp_path / "figs"
-    code, out, err = run(capsys, *HEIS, "--direction", "0,0,1", "--size", "1", "--closed", "--bound", "x=-0.05:0.05",
-                         "--bound", "y=-0.05:0.05", "--figures", str(folder))
+    code, out, err = run(capsys, *NOT_CONVERGED, "--figures", str(folder))
     assert code == 3
     assert "WARNING: not converged" in out  # the report is printed
     lines = err.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("liecontrol: error: the optimal stroke did not converge: ")
     assert "Warning" not in err  # no raw Python warning
     assert (folder / "controls.png").exists()
+
+
+@pytest.mark.parametrize(
+    "fmt, visible",
+    [
+        ("text", r"(?m)^WARNING: not converged: IPOPT ended with"),
+        ("markdown", r"(?m)^> \*\*Warning:\*\* not converged: IPOPT ended with"),
+        ("html", r"not converged: IPOPT ended with"),
+    ],
+)
+def test_not_converged_is_visible_in_every_format(capsys, fmt, visible):
+    """Every format says it before the numbers: text and Markdown in a warning line after the system, HTML in
+    the verdict box at the top of the body, JSON in ``converged`` and ``message``."""
+    import re
+
+    code, out, err = run(capsys, *NOT_CONVERGED, "--format", fmt)
+    assert code == 3 and len(err.strip().splitlines()) == 1
+    match = re.search(visible, out)
+    assert match, out[:2000]
+    if fmt != "html":
+        assert match.start() < out.index("segments (" if fmt == "text" else "### Segments")
+    else:
+        assert match.start() < out.index("<h2")  # the verdict comes before the first section
+    if fmt == "text":
+        code, out, _ = run(capsys, *NOT_CONVERGED, "--format", "json")
+        data = json.loads(out)
+        assert code == 3 and data["converged"] is False and data["message"].startswith("IPOPT ended with")
+
+
+def test_optimal_stroke_warns_and_strict_raises():
+    """The API: a ConvergenceWarning with the reason, or with ``strict=True`` a ConvergenceError."""
+    import liecontrol as lc
+
+    heis = lc.load_system("heisenberg")
+    kwargs = dict(direction=[0, 0, 1], size=1.0, closed=True, bounds={"x": (-0.05, 0.05), "y": (-0.05, 0.05)},
+                  segments=8, substeps=2)
+    with pytest.warns(lc.ConvergenceWarning, match="optimal_stroke did not converge: IPOPT ended with"):
+        res = lc.optimal_stroke(heis, [0, 0, 0], **kwargs)
+    assert not res.converged
+    with pytest.raises(lc.ConvergenceError, match="optimal_stroke did not converge"):
+        lc.optimal_stroke(heis, [0, 0, 0], strict=True, **kwargs)
+    with pytest.raises(lc.InvalidInputError, match="`strict`"):
+        lc.optimal_stroke(heis, [0, 0, 0], strict="yes", **kwargs)
+
+
+def test_optimal_gait_warns_and_strict_raises(monkeypatch):
+    """No small gait problem fails on its own, so IPOPT's report is made to say it stopped early: the gait is then
+    not converged, warned about, or with ``strict=True`` an error."""
+    import warnings
+
+    import liecontrol as lc
+    from liecontrol import _optimal
+
+    heis = lc.load_system("heisenberg")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert lc.optimal_gait(heis, [0, 0, 0], [0, 0, 1], segments=8, substeps=2, strict=True).converged
+    real = _optimal._solve_from
+
+    def stopped(*args, **kwargs):
+        z, start, reached, stats = real(*args, **kwargs)
+        return z, start, reached, {**stats, "success": False, "return_status": "Maximum_Iterations_Exceeded"}
+
+    monkeypatch.setattr(_optimal, "_solve_from", stopped)
+    with pytest.warns(lc.ConvergenceWarning, match="optimal_gait did not converge: IPOPT ended with Maximum_Iter"):
+        assert not lc.optimal_gait(heis, [0, 0, 0], [0, 0, 1], segments=8, substeps=2).converged
+    with pytest.raises(lc.ConvergenceError, match="optimal_gait did not converge"):
+        lc.optimal_gait(heis, [0, 0, 0], [0, 0, 1], segments=8, substeps=2, strict=True)
 
 
 @pytest.mark.parametrize(

@@ -6,6 +6,7 @@ import pytest
 
 import liecontrol as lc
 from liecontrol import DriftlessSystem, InvalidInputError, SteeringError, simulate, steer, synthesize
+from liecontrol import _synthesis as lc_synthesis
 
 
 @pytest.fixture(scope="module")
@@ -156,3 +157,167 @@ def test_optimal_steering_is_one_stroke():
     assert res.error <= 1e-9 * max(1.0, float(np.linalg.norm(goal)))
     assert res.states.shape == (2, 3) and len(res.steps) == 1 and res.stroke.n_segments == 8
     np.testing.assert_allclose(res.trajectory[-1], res.final, atol=1e-9)
+
+
+# ---------------------------------------------------------------------------------------------- no silent failures
+def test_sizes_below_the_rounding_are_refused_with_the_bound():
+    """``tol·|size·direction|`` below the rounding of the state (RESOLUTION·max(1, |x0|∞)) cannot be met: refused
+    before any work, naming ``size`` and the smallest admissible size (was: 55 % off at 1e-20, ZeroDivisionError at
+    1e-300). Just above the bound the synthesis converges."""
+    h = lc.load_system("heisenberg")
+    x0 = [5.0, 5.0, 5.0]  # |x0|∞ = 5: the bound is RESOLUTION·5/tol = 5.6e-7 for tol = 1e-9
+    bound = lc_synthesis.RESOLUTION * 5 / 1e-9
+    for size in (1e-300, -1e-20, 1e-7):
+        with pytest.raises(InvalidInputError, match=r"`size` \(--size\) = .* too small .* use \|size\| >= 5.6e-07"):
+            synthesize(h, x0, [0, 0, 1], size)
+    assert synthesize(h, x0, [0, 0, 1], 1.01 * bound).converged
+    assert synthesize(h, x0, [0, 0, 1], 1e-7, tol=1e-7).converged  # a looser tolerance admits smaller sizes
+    # the bound is relative to |x0|∞, and to |size·direction| (a longer direction, a smaller size)
+    assert synthesize(h, [0, 0, 0], [0, 0, 1], 2e-7).converged
+    with pytest.raises(InvalidInputError, match="too small"):
+        synthesize(h, x0, [0, 0, 10], 0.1 * bound / 10 * 9)
+    assert synthesize(h, x0, [0, 0, 10], 1.01 * bound / 10).converged
+
+
+def test_sizes_beyond_a_local_synthesis_are_refused_quickly(swimmer):
+    """A size whose commutator amplitudes exceed ``max_amplitude`` is refused before any simulation, naming the
+    largest size that fits (was: 25 s and a SimulationError at 1e6)."""
+    import re
+    import time
+
+    t = time.perf_counter()
+    beyond = r"`size` \(--size\) = 1e\+06 is beyond the reach.*max_amplitude"
+    with pytest.raises(InvalidInputError, match=beyond) as exc:
+        synthesize(swimmer, {}, [1, 0, 0, 0, 0], 1e6)
+    assert time.perf_counter() - t < 3
+    assert "liecontrol steer" in str(exc.value)
+    h = lc.load_system("heisenberg")
+    with pytest.raises(InvalidInputError, match=r"sizes up to \|size\| = ([0-9.e+-]+) fit") as exc:
+        synthesize(h, [0, 0, 0], [0, 0, 1], -1e6)
+    largest = float(re.search(r"\|size\| = ([0-9.e+-]+) fit", str(exc.value)).group(1))
+    assert largest == pytest.approx(200.0, rel=1e-3)  # [f,g] = (0, 0, 2): amplitude sqrt(size/2) <= 10
+    assert synthesize(h, [0, 0, 0], [0, 0, 1], -0.99 * largest).converged  # negative sizes move the other way
+    assert synthesize(h, [0, 0, 0], [0, 0, 1], 1e3, max_amplitude=40).converged
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(size=True), "`size` must be a number"),
+        (dict(size=np.nan), "finite and non-zero"),
+        (dict(size=-0.0), "finite and non-zero"),
+        (dict(tol=0.0), "`tol` must be in"),
+        (dict(tol=1.5), "`tol` must be in"),
+        (dict(max_amplitude=0), "`max_amplitude`"),
+        (dict(max_iter=-1), "`max_iter`"),
+        (dict(refine="no"), "`refine`"),
+        (dict(strict=1), "`strict`"),
+        (dict(direction=[1e308, 1e308, 0], size=1e10), "must be finite"),
+    ],
+)
+def test_more_bad_input(kwargs, match):
+    h = lc.load_system("heisenberg")
+    args = dict(direction=[0, 0, 1], size=0.1)
+    args.update(kwargs)
+    direction, size = args.pop("direction"), args.pop("size")
+    with pytest.raises(InvalidInputError, match=match):
+        synthesize(h, [0, 0, 0], direction, size, **args)
+
+
+def test_a_missed_tolerance_warns_and_strict_raises():
+    """The unicycle sideways by 10 (amplitudes about 3, far outside the local regime) misses its tolerance: a
+    ConvergenceWarning naming the miss and the tolerance, the result marked and explained; ``strict=True``
+    raises ConvergenceError. (The fastest reproduction of purcell-wall's --size 1, which was 36 % off silently.)"""
+    uni = lc.load_system("unicycle")
+    with pytest.warns(lc.ConvergenceWarning, match=r"NOT CONVERGED: .* off the target by .* \(.*tolerance 1e-09\)"):
+        res = synthesize(uni, [0, 0, 0], [0, 1, 0], 10)
+    assert not res.converged and res.error_after > 1e-3
+    assert res.message.startswith("NOT CONVERGED") and "smaller size" in res.message
+    data = res.to_dict()
+    assert data["converged"] is False and data["tol"] == 1e-9 and data["message"] == res.message
+    assert data["absolute_error"] == pytest.approx(np.linalg.norm(res.final - res.target))
+    with pytest.raises(lc.ConvergenceError, match="NOT CONVERGED"):
+        synthesize(uni, [0, 0, 0], [0, 1, 0], 10, strict=True)
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # converged, or not refined: no warning
+        assert synthesize(uni, [0, 0, 0], [0, 1, 0], 0.5).message.startswith("converged")
+        raw = synthesize(uni, [0, 0, 0], [0, 1, 0], 0.5, refine=False)
+    assert not raw.converged and not raw.refined and "not refined" in raw.message
+
+
+def test_results_have_short_reprs():
+    h = lc.load_system("heisenberg")
+    res = synthesize(h, [0, 0, 0], [0, 0, 1], 0.1)
+    assert len(repr(res)) < 200 and repr(res).startswith("SynthesisResult(converged=True")
+    steered = steer(h, [0, 0, 0], [0.3, -0.2, 0.5], max_step=0.2)
+    text = repr(steered)
+    assert len(text) < 200 and text.startswith("SteerResult(converged=True, steps=")
+    summary = steered.summary()
+    assert summary.splitlines()[0].startswith("converged: ") and 5 <= len(summary.splitlines()) <= 8
+    assert "gait cycles" in summary and "max_step 0.2" in summary
+
+
+# ---------------------------------------------------------------------------------------------- bounded steering
+def test_steer_refuses_targets_beyond_the_step_budget():
+    """No step is longer than max_step, so a target farther than max_steps·max_step is refused before any work
+    (was: 400 s without output for x = 1000, a hang for max_step 1e-9)."""
+    h = lc.load_system("heisenberg")
+    with pytest.raises(lc.BudgetError, match=r"`max_step` = 0.05 \(--max-step\).*2000.*`max_steps` = 500 "
+                                              r"\(--max-steps\)") as exc:
+        steer(h, [0, 0, 0], [0, 0, 100])
+    assert exc.value.estimate == 2000 and exc.value.budget == 500
+    with pytest.raises(lc.BudgetError, match="max_steps"):
+        steer(h, [0, 0, 0], [0, 0, 0.02], max_step=1e-9)
+
+
+def test_steer_stops_within_its_budget_and_says_how_far_it_is():
+    """Steps limited to 0.02 by max_amplitude = 0.1 cannot cover 1 in 20 steps: the gait repeats count against the
+    budget (they were not counted), steering stops after exactly 20 and warns with the remaining distance;
+    ``strict`` raises."""
+    h = lc.load_system("heisenberg")
+    kwargs = dict(max_step=0.2, max_amplitude=0.1, max_steps=20)
+    with pytest.warns(lc.ConvergenceWarning, match=r"steering stopped 0.6 from the target .* after 20 steps"):
+        res = steer(h, [0, 0, 0], [0, 0, 1], **kwargs)
+    assert not res.converged and len(res.steps) == 20 and res.states.shape == (21, 3)
+    assert res.error == pytest.approx(0.6) and res.limits == ("max_amplitude",)
+    assert "max_amplitude (--max-amplitude)" in res.message
+    data = res.to_dict()
+    assert data["converged"] is False and data["cycles"] == 20 and data["max_steps"] == 20
+    np.testing.assert_allclose(simulate(h, res.stroke, [0, 0, 0]).final, res.final, atol=1e-9)
+    with pytest.raises(lc.ConvergenceError, match="after 20 steps"):
+        steer(h, [0, 0, 0], [0, 0, 1], strict=True, **kwargs)
+
+
+def test_max_step_bounds_every_step_and_the_limit_is_reported():
+    """Every step, repeated ones too, is at most max_step; a max_step above what max_amplitude allows has no
+    effect, and the result says which limit set the steps."""
+    h = lc.load_system("heisenberg")
+    res = steer(h, [0, 0, 0], [0, 0, 0.5], max_step=0.07)
+    assert res.converged and res.largest_step <= 0.07 * (1 + 1e-6)
+    assert "max_step = 0.07" in res.step_note()
+    wide = steer(h, [0, 0, 0], [0, 0, 1.0], max_step=10)
+    assert wide.converged and wide.largest_step == pytest.approx(0.5)  # amplitude 0.5: z = 2·0.5², [f,g] = (0, 0, 2)
+    assert wide.limits[0] == "max_amplitude" and "max_amplitude = 0.5 in" in wide.step_note()
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(max_steps=0), "`max_steps`"),
+        (dict(max_steps=2.5), "`max_steps`"),
+        (dict(max_step=np.nan), "`max_step`"),
+        (dict(max_amplitude=-1), "`max_amplitude`"),
+        (dict(tol=0), "`tol`"),
+        (dict(tol=1e-20), r"`tol` must be >= 1e-14"),
+        (dict(progress="yes"), "`progress`"),
+        (dict(method="fast"), "`method`"),
+    ],
+)
+def test_steer_bad_input(kwargs, match):
+    h = lc.load_system("heisenberg")
+    with pytest.raises(InvalidInputError, match=match):
+        steer(h, [0, 0, 0], [0, 0, 0.1], **kwargs)
+    with pytest.raises(InvalidInputError, match="`x_target` must be one point"):
+        steer(h, [0, 0, 0], [[0, 0, 0.1], [0, 0, 0.2]])
