@@ -372,8 +372,9 @@ def singular_locus(
         extra_depth`` finds the higher brackets that restore the rank.
     refine : int, default 300
         The most evaluations of the measure added on one line (cell splitting,
-        minimisation, root finding); 0 searches the given samples only. When
-        it is spent with work left, the result is inconclusive.
+        minimisation, root finding); 0 evaluates the given samples only (a
+        sign change is then not refined). When it is spent with work left,
+        the result is inconclusive.
     max_work : float, default :data:`DEFAULT_WORK` (2e9)
         The most work, in operations: ``(grid points + lines × refine) ×
         (instructions of the bracket function + 1000)``, estimated before
@@ -413,9 +414,12 @@ def singular_locus(
     by a dip: with ``|m''| ≤ M`` on a cell of width ``h`` whose smaller end
     magnitude is ``a``, ``m ≥ a − M h²/8`` there. A cell is split until
     ``8a/h²`` is at least 4 times the second differences of the samples
-    around it; a sampled local minimum next to a cell that fails the test is
-    located by Brent's bounded minimisation and classified by the rank test
-    at ``depth``: a rank drop (a point of the locus), clearly positive (full
+    around it; across a sign change ``m'`` stays within ``M h`` of the secant
+    slope, so a cell is split until ``|Δm|/h²`` passes the same test (then it
+    holds a single root, refined by :func:`scipy.optimize.brentq`). A
+    sampled local minimum clearly below its neighbours, or next to a cell
+    that fails the test, is located by Brent's bounded minimisation and
+    classified by the rank test at ``depth``: a rank drop (a point of the locus), clearly positive (full
     rank, not within a factor 100 of ``tol``, the minimisation converged) or
     inconclusive. What was shown — the spacing reached, the smallest
     magnitude, the curvature a hidden pair of roots would need, what is left
@@ -597,7 +601,7 @@ def singular_locus(
             )
         )
     label = f"det/s^{n}" if kind == "det" else "σ_min/s"
-    findings = describe(refined, names[0], label, len(points), tol_v)
+    findings = describe(refined, names[0], label, len(points), tol_v, xtol_v)
     converged = all(ln.conclusive for ln in refined)
     values.setflags(write=False)
     result = LocusResult(

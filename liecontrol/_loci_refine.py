@@ -6,7 +6,8 @@ signed, or the relative smallest singular value, ``≥ 0``) is known at the samp
 samples of the same sign, ``m`` can reach 0 only by a dip: if ``|m''| ≤ M`` on a cell of width ``h``
 whose smaller end magnitude is ``a``, then ``m`` stays at least ``a − M h²/8`` there (the linear
 interpolant minus the interpolation error), so a pair of roots, a double root or a tangency in the cell
-needs ``|m''| > 8a/h²`` — the cell's *curvature bound*. :func:`refine_lines` refines until every cell's
+needs ``|m''| > 8a/h²`` — the cell's *curvature bound*. Across a sign change, ``m'`` stays within ``M h``
+of the secant slope ``|Δm|/h``, so the cell holds a single root unless ``|m''| > |Δm|/h²``. :func:`refine_lines` refines until every cell's
 bound is at least :data:`SAFETY` times the second differences of the samples around it:
 
 1. a cell that fails the test is split into :data:`SPLIT` (the new points of all lines evaluated as one
@@ -17,7 +18,9 @@ bound is at least :data:`SAFETY` times the second differences of the samples aro
    neighbours (every evaluation kept as a sample): a negative minimum reveals two sign changes, a
    minimum at 0 is a double root or a tangency, a positive one is classified by the caller (``decide``:
    a rank drop at the tolerance, clearly positive, or inconclusive); the bracket is then *covered*;
-3. sign changes are refined by :func:`scipy.optimize.brentq`.
+3. a cell with a sign change is split in the same way until ``|Δm|/h²`` (the curvature it allows
+   before it can hold more than one root) passes the same test, then its root is refined by
+   :func:`scipy.optimize.brentq`.
 
 What stays open is reported, never dropped: cells that still fail the test (after :data:`MAX_ROUNDS`
 rounds, below the width floor, or when the line's evaluation cap ``refine`` is spent) are
@@ -141,8 +144,11 @@ class LocusLine:
         The smallest curvature bound ``8a/h²`` of a resolved cell (``inf`` when none): no root pair or
         tangency hides between samples where ``|m''|`` stays below it.
     curvature_ratio : float
-        The smallest ratio of a resolved cell's bound to the second differences around it (``≥``
-        :data:`SAFETY`; ``inf`` when none).
+        The smallest ratio of a resolved cell's bound (either kind) to the second differences around
+        it (``≥`` :data:`SAFETY`; ``inf`` when none).
+    single_root_bound : float
+        The smallest bound ``|Δm|/h²`` of a resolved cell with a sign change (``inf`` when none): such a
+        cell holds a single root where ``|m''|`` stays below it (``m'`` then keeps the secant's sign).
     unresolved : tuple of tuple of float
         Intervals ``(a, b)`` whose cells still fail the curvature test.
     unsearched : tuple of tuple of float
@@ -165,6 +171,7 @@ class LocusLine:
     smallest: tuple[float, float]
     curvature_bound: float
     curvature_ratio: float
+    single_root_bound: float
     unresolved: tuple[tuple[float, float], ...]
     unsearched: tuple[tuple[float, float], ...]
     capped: bool
@@ -199,6 +206,7 @@ class LocusLine:
             "smallest": [num(x) for x in self.smallest],
             "curvature_bound": num(self.curvature_bound),
             "curvature_ratio": num(self.curvature_ratio),
+            "single_root_bound": num(self.single_root_bound),
             "unresolved": [list(c) for c in self.unresolved],
             "unsearched": [list(c) for c in self.unsearched],
             "unrefined": [list(c) for c in self.unrefined],
@@ -226,6 +234,7 @@ class _Line:
         self.covered: list[tuple[float, float]] = []
         self.polished: list[tuple[float, float, float, float, bool]] = []  # t*, m*, lo, hi, converged
         self.capped = False
+        self.done = False  # nothing left to do: the samples no longer change
 
     def add(self, ts: Sequence[float], vs: Sequence[float]) -> None:
         t = np.concatenate([self.t, np.asarray(ts, float)])
@@ -249,20 +258,19 @@ def _cells(line: _Line, signed: bool, floor: float) -> dict[str, np.ndarray]:
             inner = ok[:-2] & ok[1:-1] & ok[2:]
             slope = np.diff(v) / h
             d2[1:-1] = np.where(inner, 2 * np.diff(slope) / (h[:-1] + h[1:]), np.nan)
-        margin = 8 * np.minimum(mag[:-1], mag[1:]) / h**2
-    curv = np.full(h.size, np.inf)
-    absd2 = np.abs(d2)
-    for k in range(h.size):
-        window = absd2[max(k - 1, 0): k + 3]
-        window = window[np.isfinite(window)]
-        if window.size:
-            curv[k] = window.max()
+        # the curvature a cell's samples allow before it can hide a root pair (same signs: m ≥ a − M h²/8) or,
+        # across a sign change, more than one root (m' stays within M h of the secant slope |Δm|/h)
+        margin = np.where(change, np.abs(np.diff(v)) / h**2, 8 * np.minimum(mag[:-1], mag[1:]) / h**2)
+    # the largest |second difference| at the samples k-1 … k+2 around cell k (inf where none is known)
+    padded = np.concatenate([[-np.inf], np.where(np.isfinite(d2), np.abs(d2), -np.inf), [-np.inf, -np.inf]])
+    curv = np.lib.stride_tricks.sliding_window_view(padded, 4)[: h.size].max(axis=1)
+    curv = np.where(curv == -np.inf, np.inf, curv)
     covered = np.zeros(h.size, dtype=bool)
     for lo, hi in line.covered:
         covered |= (t[:-1] >= lo) & (t[1:] <= hi)
     with np.errstate(invalid="ignore"):
         resolved = margin > SAFETY * curv
-    suspicious = valid & ~change & ~zero & ~covered & ~resolved
+    suspicious = valid & ~zero & ~covered & ~resolved
     return {"h": h, "valid": valid, "change": change, "zero": zero, "margin": margin, "curv": curv,
             "covered": covered, "suspicious": suspicious, "splittable": h > floor}
 
@@ -372,7 +380,7 @@ def refine_lines(
         new_t: list[float] = []
         acted = False
         for index, line in enumerate(lines):
-            if line.capped:
+            if line.capped or line.done:
                 continue
             cells = _cells(line, signed, floor)
             todo = cells["suspicious"] & cells["splittable"]
@@ -380,6 +388,7 @@ def refine_lines(
             polish = [i for i in minima
                       if rnd >= POLISH_AFTER or not any(todo[k] for k in (i - 1, i) if 0 <= k < todo.size)]
             if not todo.any() and not polish:
+                line.done = True
                 continue
             if line.evals >= split_cap:
                 line.capped = True
@@ -481,8 +490,10 @@ def _finish(index: int, line: _Line, coords: dict[str, float], f: Callable[[floa
         except (_Invalid, RuntimeError, ValueError):
             lost += 1
     ok = np.isfinite(v)
-    resolved = cells["valid"] & ~cells["change"] & ~cells["zero"] & ~cells["covered"] & ~cells["suspicious"]
-    margins = cells["margin"][resolved]
+    resolved = cells["valid"] & ~cells["zero"] & ~cells["covered"] & ~cells["suspicious"]
+    same = resolved & ~cells["change"]
+    margins = cells["margin"][same]
+    single = cells["margin"][resolved & cells["change"]]
     with np.errstate(divide="ignore", invalid="ignore"):
         ratios = (cells["margin"] / cells["curv"])[resolved]
     h = cells["h"][cells["valid"]]
@@ -503,6 +514,7 @@ def _finish(index: int, line: _Line, coords: dict[str, float], f: Callable[[floa
         smallest=smallest,
         curvature_bound=float(margins.min()) if margins.size else float("inf"),
         curvature_ratio=float(ratios.min()) if ratios.size else float("inf"),
+        single_root_bound=float(single.min()) if single.size else float("inf"),
         unresolved=_intervals(t, cells["suspicious"]),
         unsearched=unsearched,
         capped=line.capped or bool(unrefined),
@@ -511,7 +523,17 @@ def _finish(index: int, line: _Line, coords: dict[str, float], f: Callable[[floa
     )
 
 
-def describe(lines: Sequence[LocusLine], axis: str, measure: str, located: int, tol: float) -> tuple[str, ...]:
+def _span(a: float, b: float) -> str:
+    """``[a, b]`` with enough digits to tell the ends apart (6 at least)."""
+    digits = 6
+    while digits < 17 and f"{a:.{digits}g}" == f"{b:.{digits}g}":
+        digits += 1
+    return f"[{a:.{digits}g}, {b:.{digits}g}]"
+
+
+def describe(
+    lines: Sequence[LocusLine], axis: str, measure: str, located: int, tol: float, xtol: float
+) -> tuple[str, ...]:
     """What the refinement showed on the slice, in a few sentences (the ``conclusion`` of a locus result).
 
     Parameters
@@ -526,6 +548,8 @@ def describe(lines: Sequence[LocusLine], axis: str, measure: str, located: int, 
         Points of the locus located (after the caller's rank tests).
     tol : float
         The rank tolerance.
+    xtol : float
+        The absolute tolerance of the root finding.
 
     Returns
     -------
@@ -540,6 +564,9 @@ def describe(lines: Sequence[LocusLine], axis: str, measure: str, located: int, 
     samples = sum(ln.t.size for ln in lines)
     spacing = [ln.spacing for ln in lines if np.isfinite(ln.spacing[0])]
     parts = [f"{head} on {where}"]
+    thin = sum(1 for ln in lines if np.isfinite(ln.values).sum() < 2)
+    if thin:
+        parts.append(f"{thin} line(s) with fewer than two valid samples: nothing between samples was searched there")
     if spacing:
         parts.append(
             f"the measure {measure} was sampled at {samples} points, spacing Δ{axis} from "
@@ -569,12 +596,16 @@ def describe(lines: Sequence[LocusLine], axis: str, measure: str, located: int, 
             f"between samples a pair of roots or a tangency could be missed only where |d²m/d{axis}²| exceeds "
             f"8·|m|/Δ{axis}² of its cell (at least {bound:.3g}; {nearby})"
         )
-    if any(ln.roots for ln in lines):
-        parts.append("a sign change between two samples holds an odd number of roots; each is refined to one")
+    singles = [ln.single_root_bound for ln in lines if np.isfinite(ln.single_root_bound)]
+    if singles:
+        parts.append(
+            f"each sign change holds a single root unless |d²m/d{axis}²| exceeds |Δm|/Δ{axis}² of its cell "
+            f"(at least {min(singles):.3g}); roots refined by Brent's method to {xtol:g}"
+        )
     unsearched = [(c, ln.coordinates) for ln in lines for c in ln.unsearched]
     if unsearched:
         listed = ", ".join(
-            f"{axis} in [{a:.6g}, {b:.6g}]" + "".join(f" at {k}={v:.6g}" for k, v in coords.items())
+            f"{axis} in {_span(a, b)}" + "".join(f" at {k}={v:.6g}" for k, v in coords.items())
             for (a, b), coords in unsearched[:3]
         )
         parts.append(f"{len(unsearched)} interval(s) with an end outside the model's validity were not searched "
@@ -593,7 +624,7 @@ def describe(lines: Sequence[LocusLine], axis: str, measure: str, located: int, 
     if unresolved:
         open_parts.append(
             f"{len(unresolved)} interval(s) not resolved by the curvature test ("
-            + ", ".join(f"{axis} in [{a:.6g}, {b:.6g}]" + "".join(f" at {k}={v:.6g}" for k, v in coords.items())
+            + ", ".join(f"{axis} in {_span(a, b)}" + "".join(f" at {k}={v:.6g}" for k, v in coords.items())
                         for (a, b), coords in unresolved[:3])
             + (", …" if len(unresolved) > 3 else "") + ")"
         )

@@ -287,6 +287,41 @@ def test_stated_curvature_bound_holds_for_a_hidden_dip():
         np.testing.assert_allclose(line.roots, A + np.array([-1, 1]) * w * np.sqrt(np.log(1.5)), atol=1e-12)
 
 
+def test_random_root_clusters_are_all_found():
+    # m = Π (t − r_i) with pairs of roots 1e-6 … 1e-1 apart, often three in one grid cell (one sign change):
+    # every root is found, or the line says it is not conclusive
+    rng = np.random.default_rng(1)
+    t0 = np.linspace(-1.0, 1.0, 21)
+    cases = [np.array([0.2030, 0.2032, 0.2036, 0.2416]), np.array([0.6273, 0.6502, 0.6504, 0.6515])]  # 3 in a cell
+    for _ in range(60):
+        centres = rng.uniform(-0.9, 0.9, rng.integers(1, 4))
+        gaps = 10 ** rng.uniform(-6, -1, centres.size)
+        cases.append(np.sort(np.concatenate([centres - gaps / 2, centres + gaps / 2])))
+    for roots in cases:
+
+        def m(t, roots=roots):
+            return np.prod([np.asarray(t, float) - r for r in roots], axis=0)
+
+        (line,) = refine_lines([t0], [m(t0)], [{}], batch=lambda _, ts: m(ts), point=lambda _, t: float(m(t)),
+                               decide=lambda _, t, v, c: ("root" if abs(v) < 1e-13 else "positive", ""),
+                               signed=True, refine=300, floor=1e-12, xtol=1e-14)
+        found = np.array(line.roots)
+        missed = [r for r in roots if not (found.size and np.min(np.abs(found - r)) < 1e-9)]
+        assert not missed or not line.conclusive, (roots, found)
+        if roots is cases[0] or roots is cases[1]:
+            assert not missed and found.size == roots.size and line.conclusive
+
+
+def test_triple_root_is_not_claimed_single():
+    # (y − a)³ changes sign once, but no finite sampling tells it from three simple roots: inconclusive
+    with pytest.warns(ConvergenceWarning):
+        loc = singular_locus(planar(lambda y: (y - A) ** 3), {"y": GRID}, depth=1)
+    assert not loc.converged and len(loc) == 1 and abs(loc.roots[0, 0] - A) < 1e-12
+    (line,) = loc.lines
+    assert all(a <= A + 1e-7 and b >= A - 1e-7 for a, b in line.unresolved)
+    assert "not resolved by the curvature test" in loc.findings[-1]
+
+
 def test_work_is_bounded_before_evaluating(lin):
     with pytest.raises(BudgetError, match=r"raise `max_work` \(--max-work") as err:
         singular_locus(lin, {"y": np.linspace(0.1, 0.3, 21)}, depth=3, max_work=1e6)
