@@ -247,7 +247,10 @@ class SystemPool(ProcessPoolExecutor):
         initargs: tuple[Any, ...] = (),
         **kwargs: Any,
     ) -> None:
-        items = (systems,) if isinstance(systems, DriftlessSystem) else tuple(systems)
+        try:
+            items = (systems,) if isinstance(systems, DriftlessSystem) else tuple(systems)
+        except TypeError:
+            items = (systems,)
         bad = [type(s).__name__ for s in items if not isinstance(s, DriftlessSystem)]
         if bad or not items:
             raise InvalidInputError(

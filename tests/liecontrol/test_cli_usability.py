@@ -274,8 +274,9 @@ def test_sweep_tasks_travel_by_reference_on_process_pools():
 def test_process_pool_bad_arguments():
     with pytest.raises(lc.InvalidInputError, match="workers"):
         process_pool(lc.load_system("heisenberg"), 0)
-    with pytest.raises(lc.InvalidInputError, match="DriftlessSystem"):
-        process_pool(["heisenberg"], 1)
+    for bad in (["heisenberg"], 3, ()):
+        with pytest.raises(lc.InvalidInputError, match="DriftlessSystem"):
+            process_pool(bad, 1)
 
 
 def test_cli_workers_give_the_serial_result(capsys):
