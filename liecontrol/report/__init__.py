@@ -5,8 +5,8 @@ system and parameters and warns at near-singular points;
 :func:`stroke_report` simulates a stroke and compares the end state with the
 Chen–Fliess prediction of each order; :func:`optimal_report` describes an
 optimal stroke or gait (:func:`optimal_figures`: its figures as PNG files). Text, Markdown and JSON need only
-numpy; HTML draws its figures with matplotlib (``pip install
-'liecontrol[plots]'``) and embeds them as PNG data URIs. The JSON schemas are
+numpy; HTML draws its figures with matplotlib (a dependency; where it is missing,
+:class:`~liecontrol.OptionalDependencyError`) and embeds them as PNG data URIs. The JSON schemas are
 documented in :mod:`liecontrol.report._schema` and ``docs/report-schema.md``.
 ``rank_report(..., closed_forms=...)`` adds the spanning brackets in closed
 form (LaTeX; in HTML drawn by matplotlib's mathtext).
