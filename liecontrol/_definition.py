@@ -4,9 +4,11 @@ The constructor of the system turns what the user gave into validated CasADi
 objects with the helpers of this module: SX columns (:func:`column`),
 symbol columns (:func:`symbol_column`), names (:func:`check_names`), the
 symbols an expression may depend on (:func:`check_symbols`), finite numbers
-(:func:`finite`), parameter defaults (:func:`param_defaults_for`) and the input metric (:func:`metric_matrix`). Every failure
+(:func:`finite`), parameter defaults (:func:`param_defaults_for`), the input metric (:func:`metric_matrix`)
+and the validity conditions on the parameters alone (:func:`parameter_conditions`,
+:func:`check_parameter_values`). Every failure
 is a :class:`~liecontrol.SystemDefinitionError` (a
-:class:`~liecontrol.ParameterError` for :func:`finite`) whose message names
+:class:`~liecontrol.ParameterError` for :func:`finite` and the parameter conditions) whose message names
 the argument and the fix.
 """
 
@@ -28,6 +30,8 @@ __all__ = [
     "finite",
     "param_defaults_for",
     "metric_matrix",
+    "parameter_conditions",
+    "check_parameter_values",
     "METRIC_SYMMETRY_TOL",
     "SYMMETRY_PROBES",
 ]
@@ -340,3 +344,74 @@ def metric_matrix(
             f"(eigenvalues {np.array2string(eig, precision=4)})"
         ) from None
     return expr
+
+
+def parameter_conditions(
+    validity: Mapping[str, tuple[ca.SX, str]], state: ca.SX, params: ca.SX
+) -> tuple[ca.Function, tuple[str, ...]] | None:
+    """The validity conditions that depend on the parameters only, as one compiled function.
+
+    A condition that does not depend on the state (positive lengths, slender links) holds or fails for every
+    state at once: it is a condition on the parameter values, checked where they are given.
+
+    Parameters
+    ----------
+    validity : mapping of str to (casadi.SX, str)
+        The system's conditions, name -> (column, description).
+    state, params : casadi.SX, shapes (n, 1) and (p, 1)
+        The state and parameter symbols.
+
+    Returns
+    -------
+    (casadi.Function, tuple of str) or None
+        ``p (p, 1) -> (c, 1)``, the smallest entry of each such condition, and their names; None without any.
+    """
+    names = tuple(k for k, (expr, _) in validity.items() if not ca.depends_on(expr, state))
+    if not names:
+        return None
+    fn = ca.Function("parameter_conditions", [params], [ca.vertcat(*[ca.mmin(validity[k][0]) for k in names])])
+    return fn, names
+
+
+def check_parameter_values(
+    conditions: tuple[ca.Function, tuple[str, ...]] | None,
+    validity: Mapping[str, tuple[ca.SX, str]],
+    param_names: Sequence[str],
+    values: np.ndarray,
+    system: str,
+) -> None:
+    """Raise unless the parameter values satisfy the conditions on the parameters alone.
+
+    Parameters
+    ----------
+    conditions : (casadi.Function, tuple of str) or None
+        From :func:`parameter_conditions`.
+    validity : mapping of str to (casadi.SX, str)
+        The system's conditions (for the descriptions and the parameters each depends on).
+    param_names : sequence of str
+        The parameter names, in order.
+    values : numpy.ndarray, shape (p,)
+        The parameter values.
+    system : str
+        The system's name, in the message.
+
+    Raises
+    ------
+    ParameterError
+        Naming the condition, its description, the parameters it depends on and their values.
+    """
+    if conditions is None:
+        return
+    fn, names = conditions
+    got = np.asarray(fn(values), dtype=float).ravel()
+    bad = np.flatnonzero(~(got > 0))
+    if not bad.size:
+        return
+    name = names[int(bad[0])]
+    expr, text = validity[name]
+    used = {s.name() for s in ca.symvar(expr)}
+    shown = ", ".join(f"{nm} = {v:.6g}" for nm, v in zip(param_names, values) if nm in used)
+    raise ParameterError(
+        f"the parameters {shown} of {system!r} fail its condition {name!r} ({text}): it is {got[bad[0]]:.6g}, it "
+        "must be > 0; give other values"
+    )

@@ -11,20 +11,64 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from ._errors import InvalidInputError, SimulationError, ValidityError
+from ._errors import BudgetError, InvalidInputError, SimulationError, ValidityError
 from ._stroke import Stroke
-from ._checks import check_system, unit_interval
+from ._checks import check_int, check_system, unit_interval
 from ._compile import native
 from ._system import DriftlessSystem
 from ._quiet import quiet_native_stderr
 from ._threads import BufferedCall, casadi_name, map_function, map_threads
 
-__all__ = ["simulate", "SimulationResult", "SimulationError", "WATCH_POINTS"]
+__all__ = [
+    "simulate",
+    "SimulationResult",
+    "SimulationError",
+    "WATCH_POINTS",
+    "RTOL_MIN",
+    "DEFAULT_MAX_STEPS",
+    "STEPS_PER_RADIAN",
+    "MAX_DENSE_VALUES",
+]
 
 WATCH_POINTS = 8
 """Points per segment at which validity conditions are checked (and dense output is given)."""
 
+RTOL_MIN = 1e-14
+"""Smallest relative tolerance accepted (``rtol``).
+
+CVODES cannot deliver a relative accuracy near the unit roundoff ``2.2e-16``: measured on ``purcell-wall`` and
+the unicycle, ``rtol = 1e-20`` (or ``1e-17``) with ``atol ≤ 1e-16`` stops at the first step with
+``CV_TOO_MUCH_ACC`` ("too much accuracy requested"), and ``rtol = atol = 1e-16`` fails mid-stroke at
+``y = 100``; every ``rtol ≥ 2e-16`` tested ran, with any ``atol`` down to ``1e-300``. ``1e-14`` keeps a
+factor 50 from the roundoff.
+"""
+
+DEFAULT_MAX_STEPS = 10000
+"""Default step budget ``max_steps``: CVODES steps allowed per watch interval (``1/G`` of a segment).
+
+It is CVODES's ``max_num_steps``, the most steps between two output times.
+"""
+
+STEPS_PER_RADIAN = 1.0
+"""Steps per radian of turning in the up-front estimate of the work of a segment (a lower bound).
+
+The velocity ``v = G(x)u`` of a segment turns (or grows) at the rate ``κ = |Dv·v|/|v|`` (per unit time);
+a multistep method needs at least about one step per radian of it, ``τκ`` over a segment of duration ``τ``
+(measured with this integrator on the unicycle's circle, ``κ = 1/√2``: 4 steps per radian of ``κ`` at
+``rtol = 1e-4``, 8 at ``1e-10``, 23 at ``1e-14``; the Purcell swimmer bending one link, ``κ ≈ 0.1``, takes about
+80 at ``1e-10``). A segment whose estimate ``τκ/G`` is above ``max_steps`` is refused before integrating
+(:class:`BudgetError`): a duration of ``1e9`` is refused at once instead of failing after 20 s. ``κ`` is taken
+at the stroke's start state; the estimate being a lower bound, a run can still exhaust the budget, which is
+then a :class:`SimulationError` naming ``max_steps`` (after at most a few integrations of the failing segment).
+"""
+
+MAX_DENSE_VALUES = 50_000_000
+"""Budget of dense-output numbers ``N·(K·G + 1)·n`` (400 MB of float64); above it ``dense`` is refused."""
+
 _CACHE_SIZE = 16
+
+_WORK_BISECTIONS = 8
+"""Integrations that run out of steps tried while bisecting one segment (the failure located to about 1/256)."""
 
 
 @dataclass(frozen=True)
@@ -60,9 +104,13 @@ class SimulationResult:
 class _Simulator:
     """Compiled integration functions of one system at one tolerance and watch grid (cached per system)."""
 
-    def __init__(self, system: DriftlessSystem, rtol: float, atol: float, points: int, jit: bool) -> None:
+    def __init__(
+        self, system: DriftlessSystem, rtol: float, atol: float, points: int, jit: bool,
+        max_steps: int = DEFAULT_MAX_STEPS,
+    ) -> None:
         self.system = system
         self.points = points
+        self.max_steps = max_steps
         n, m = system.dimension, system.n_inputs
         x, p = system.state, system.params
         u, T = ca.SX.sym("u", m), ca.SX.sym("T")
@@ -81,7 +129,7 @@ class _Simulator:
         opts = {
             "abstol": atol,
             "reltol": rtol,
-            "max_num_steps": 10000,
+            "max_num_steps": int(max_steps),
             "linear_multistep_method": "adams",
             "nonlinear_solver_iteration": "functional",
             "disable_internal_warnings": True,
@@ -99,6 +147,27 @@ class _Simulator:
         self.valid = valid
         self._strokes: OrderedDict[tuple[int, int, int], ca.Function] = OrderedDict()
         self._calls = threading.local()
+        self._turning = turning_function(system)
+
+    def steps_estimate(self, X: np.ndarray, U: np.ndarray, T: np.ndarray, P: np.ndarray) -> np.ndarray:
+        """Lower bound of the CVODES steps per watch interval of every segment: ``STEPS_PER_RADIAN·τκ/G``, ``(M,)``.
+
+        Columns of ``X (n, M)`` (the segment's start state, or an estimate of it), ``U (m, M)``, ``T (1, M)``,
+        ``P (p, M)``; ``κ = |Dv·v|/|v|``, ``v = G(x)u`` (0 where ``v = 0``; NaN where it cannot be evaluated,
+        which the run's own checks report).
+        """
+        cols = X.shape[1]
+        calls = getattr(self._calls, "turning", None)
+        if calls is None:
+            calls = self._calls.turning = OrderedDict()
+        call = calls.get(cols)
+        if call is None:
+            call = calls[cols] = BufferedCall(self._turning.map(cols, "serial"))
+            if len(calls) > _CACHE_SIZE:
+                calls.popitem(last=False)
+        calls.move_to_end(cols)
+        radians, = call(X, U, T, P)
+        return STEPS_PER_RADIAN * radians / self.points
 
     def stroke_function(self, k: int, n: int) -> ca.Function:
         """``(x0 (n,1), U (m,K), T (1,K), P (p,K))`` → states, grid, validity; mapped over ``n`` strokes.
@@ -130,11 +199,49 @@ class _Simulator:
         return call
 
 
-def simulator(system: DriftlessSystem, rtol: float, atol: float, points: int, jit: bool = False) -> _Simulator:
+def turning_function(system: DriftlessSystem) -> ca.Function:
+    """``(x (n,1), u (m,1), τ, p) -> τκ``: the radians by which the velocity ``v = G(x)u`` turns over a segment.
+
+    ``κ = |Dv·v|/|v|`` (0 where ``v = 0``) is the rate at which the velocity changes along itself. Cached per
+    system (memo slot ``"simulators"``, key ``"turning"``).
+    """
     cache = system.evaluator.memo("simulators", dict)
-    key = (rtol, atol, points, bool(jit))
+    if "turning" not in cache:
+        x, p = system.state, system.params
+        u, tau = ca.SX.sym("u", system.n_inputs), ca.SX.sym("tau")
+        v = ca.horzcat(*[system.fields[k] for k in system.field_names]) @ u
+        speed = ca.norm_2(v)
+        turn = tau * ca.norm_2(ca.jtimes(v, x, v)) / ca.if_else(speed > 0, speed, 1)
+        cache["turning"] = ca.Function("turning", [x, u, tau, p], [ca.cse(turn)])
+    return cache["turning"]
+
+
+def simulator(
+    system: DriftlessSystem, rtol: float, atol: float, points: int, jit: bool = False,
+    max_steps: int = DEFAULT_MAX_STEPS,
+) -> _Simulator:
+    """The compiled simulation functions of ``system`` at these tolerances, watch points and step budget (cached).
+
+    Parameters
+    ----------
+    system : DriftlessSystem
+    rtol, atol : float
+        Checked tolerances.
+    points : int
+        Watch points per segment.
+    jit : bool
+        Native right-hand side.
+    max_steps : int
+        CVODES steps per watch interval.
+
+    Returns
+    -------
+    _Simulator
+    """
+    cache = system.evaluator.memo("simulators", dict)
+    key = (rtol, atol, points, bool(jit), int(max_steps))
     if key not in cache:
-        cache[key] = _Simulator(system, rtol, atol, points, bool(jit))
+        cache[key] = _Simulator(system, rtol, atol, points, bool(jit), int(max_steps))
     return cache[key]
 
 
@@ -163,6 +270,7 @@ def simulate(
     atol: float = 1e-12,
     dense: bool | int = False,
     jit: bool = False,
+    max_steps: int = DEFAULT_MAX_STEPS,
 ) -> SimulationResult:
     """Integrate ``x' = Σ_i u_i(t) g_i(x)`` along a piecewise-constant stroke.
 
@@ -181,16 +289,27 @@ def simulate(
         Initial state(s); a mapping names coordinates of the default point.
     params : mapping, optional
         Parameter values, scalars or arrays ``(N,)``.
-    rtol, atol : float
-        Integrator tolerances.
+    rtol : float
+        Relative tolerance of the integrator, in ``[RTOL_MIN, 1)``
+        (:data:`RTOL_MIN` ``= 1e-14``: CVODES cannot reach a relative
+        accuracy near the unit roundoff).
+    atol : float
+        Absolute tolerance, in ``(0, 1)``.
     dense : bool or int
         Return the trajectory at ``G`` points per segment (``True``:
-        :data:`WATCH_POINTS`; an int: that many).
+        :data:`WATCH_POINTS`; an int: that many), within the budget of
+        :data:`MAX_DENSE_VALUES` numbers.
     jit : bool, default False
         Compile the right-hand side to native code with the system's C
         compiler (about 1.5 s once per model and machine, cached on disk;
         about 2x faster strokes). Without a compiler it silently keeps
         CasADi's virtual machine.
+    max_steps : int, default :data:`DEFAULT_MAX_STEPS`
+        Step budget: CVODES steps allowed per watch interval (``1/G`` of a
+        segment; its ``max_num_steps``), an integer ``>= 1``. Before
+        integrating, the work of every segment is estimated from its
+        duration and controls (:data:`STEPS_PER_RADIAN`); a stroke above the
+        budget is refused.
 
     Returns
     -------
@@ -199,15 +318,28 @@ def simulate(
 
     Raises
     ------
+    InvalidInputError
+        On bad arguments: ``rtol`` below :data:`RTOL_MIN`, tolerances
+        outside ``(0, 1)``, ``max_steps`` not an integer ``>= 1``.
+    BudgetError
+        When a segment's estimated work is above ``max_steps`` steps per
+        watch interval, or the dense output above :data:`MAX_DENSE_VALUES`
+        (before any integration; raise ``max_steps``, shorten the segments or
+        ask for fewer dense points).
     ValidityError
-        When a validity condition of the system fails along the way (checked
-        at ``G`` points per segment, the crossing located by bisection):
-        the message says which condition, when and where.
+        When the start state, or the state along the way, violates a validity
+        condition of the system (checked at ``G`` points per segment, the
+        crossing located by bisection): the message says which condition,
+        when and where.
     SimulationError
-        When the integrator fails or the state is not finite.
+        When the integrator fails: the state or the fields are not finite
+        (a blow-up), or it needs more than ``max_steps`` steps in a watch
+        interval although the estimate allowed it (a stiff or singular
+        region; the message names ``max_steps``).
     """
     check_system(system)
-    rtol, atol = unit_interval(rtol, "rtol"), unit_interval(atol, "atol")
+    rtol, atol = _tolerances(rtol, atol)
+    max_steps = check_int(max_steps, "max_steps", 1, what="CVODES steps per watch interval")
     points = WATCH_POINTS if dense is True or dense is False else dense
     if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or points < 1:
         raise InvalidInputError(f"`dense` must be True, False or a number of points >= 1, got {dense!r}")
@@ -233,13 +365,21 @@ def simulate(
         pts = np.repeat(pts, N, axis=0)
     if pmat.shape[1] == 1:
         pmat = np.repeat(pmat, N, axis=1)
+    K = strokes[0].n_segments
+    if dense and N * (K * int(points) + 1) * n > MAX_DENSE_VALUES:
+        values = N * (K * int(points) + 1) * n
+        raise BudgetError(
+            f"`dense` = {points} points per segment gives {values:.3g} numbers ({N} run(s) × {K} segments × {n} "
+            f"coordinates), above the budget of {MAX_DENSE_VALUES:.3g}; ask for fewer points or fewer runs",
+            estimate=float(values), budget=float(MAX_DENSE_VALUES),
+        )
     system.evaluator.values(system.field_names, pts, pmat)  # the initial states must be valid (raises ValidityError)
 
-    sim = simulator(system, rtol, atol, int(points), jit)
-    K = strokes[0].n_segments
+    sim = simulator(system, rtol, atol, int(points), jit, max_steps)
     U = np.hstack([s.controls.T for s in strokes])  # (m, N·K)
     T = np.hstack([s.durations[None, :] for s in strokes])  # (1, N·K)
     P = np.repeat(pmat, K, axis=1)  # (p, N·K)
+    _check_work(sim, strokes, np.repeat(pts.T, K, axis=1), U, T, P)
     fn = sim.stroke_call(K, N)
     try:
         with quiet_native_stderr():
@@ -280,12 +420,62 @@ def simulate(
     )
 
 
+def _tolerances(rtol: Any, atol: Any) -> tuple[float, float]:
+    """Checked ``rtol`` in ``[RTOL_MIN, 1)`` and ``atol`` in ``(0, 1)``."""
+    rtol = unit_interval(rtol, "rtol", f" (a relative tolerance >= {RTOL_MIN:g}, e.g. 1e-10)")
+    if rtol < RTOL_MIN:
+        raise InvalidInputError(
+            f"`rtol` must be in [{RTOL_MIN:g}, 1), got {rtol!r}: CVODES cannot reach a relative accuracy near the "
+            f"unit roundoff {np.finfo(float).eps:.2g} (it stops with 'too much accuracy requested'); give "
+            f"rtol >= {RTOL_MIN:g}"
+        )
+    return rtol, unit_interval(atol, "atol", " (an absolute tolerance, e.g. 1e-12)")
+
+
+def _check_work(sim: _Simulator, strokes: list[Stroke], X: np.ndarray, U: np.ndarray, T: np.ndarray,
+                P: np.ndarray) -> None:
+    """Refuse a batch whose estimated steps per watch interval exceed the budget (:data:`STEPS_PER_RADIAN`).
+
+    Columns ``j·K + k`` are segment ``k`` of stroke ``j``, each taken at its stroke's start state.
+    """
+    steps = sim.steps_estimate(X, U, T, P)
+    worst = int(np.argmax(np.where(np.isnan(steps), -np.inf, steps)))
+    if not steps[worst] > sim.max_steps:
+        return
+    radians = steps[worst] * sim.points / STEPS_PER_RADIAN
+    K = strokes[0].n_segments
+    j, k = divmod(worst, K)
+    which = f"segment {k + 1} of {K}" + (f" of stroke {j + 1} of {len(strokes)}" if len(strokes) > 1 else "")
+    raise BudgetError(
+        f"the step budget max_steps = {sim.max_steps} (CVODES steps per watch interval, 1/{sim.points} of a segment) "
+        f"is too small for {which}: its duration {T.ravel()[worst]:.6g} with controls "
+        f"{np.array2string(U[:, worst], precision=4)} turns the velocity by about {radians:.3g} radians, an "
+        f"estimated {steps[worst]:.3g} steps per interval at least; raise `max_steps` or shorten the segment",
+        estimate=float(steps[worst]), budget=float(sim.max_steps),
+    )
+
+
+def _failure_kind(exc: RuntimeError) -> str:
+    """``"work"`` when CVODES ran out of steps (``CV_TOO_MUCH_WORK``), ``"accuracy"`` (``CV_TOO_MUCH_ACC``), else ``""``."""
+    text = str(exc)
+    if "CV_TOO_MUCH_WORK" in text:
+        return "work"
+    if "CV_TOO_MUCH_ACC" in text:
+        return "accuracy"
+    return ""
+
+
 def _locate_failure(sim: _Simulator, stroke: Stroke, x0: np.ndarray, p: np.ndarray, grid: np.ndarray | None) -> None:
-    """Integrate segment by segment, find the first time a condition fails or the state is not finite; raise."""
+    """Integrate segment by segment, find the first time a condition fails or the state is not finite; raise.
+
+    At most :data:`_WORK_BISECTIONS` integrations that run out of steps are tried per segment (each costs up
+    to ``max_steps`` steps per watch interval); the others are cheap.
+    """
     system = sim.system
     names = list(system.validity_conditions)
     x = np.asarray(x0, float)
     t0 = 0.0
+    kinds: list[str] = []
 
     def state_ok(xs: np.ndarray) -> tuple[bool, str, float]:
         if not np.all(np.isfinite(xs)):
@@ -300,11 +490,13 @@ def _locate_failure(sim: _Simulator, stroke: Stroke, x0: np.ndarray, p: np.ndarr
         try:
             with quiet_native_stderr():
                 out = np.asarray(sim.segment(xs, u, tau, p)[0]).ravel()
-        except RuntimeError:
+        except RuntimeError as exc:
+            kinds.append(_failure_kind(exc))
             return None
         return out if np.all(np.isfinite(out)) else None
 
     for k, (dur, u) in enumerate(zip(stroke.durations, stroke.controls)):
+        kinds.clear()
         end = advance(x, u, dur)
         grid_ok = end is not None
         if grid_ok:
@@ -315,8 +507,16 @@ def _locate_failure(sim: _Simulator, stroke: Stroke, x0: np.ndarray, p: np.ndarr
         if grid_ok and state_ok(end)[0]:
             x, t0 = end, t0 + dur
             continue
+        where_k = f"segment {k + 1} of {stroke.n_segments}"
+        if "accuracy" in kinds:
+            raise InvalidInputError(
+                f"the integration of {system.name!r} failed in {where_k}: CVODES cannot reach the tolerances "
+                "rtol/atol at the magnitude of this state ('too much accuracy requested'); loosen `rtol` or `atol`"
+            )
         lo, hi = 0.0, float(dur)  # ok at lo, failing at (or before) hi
         for _ in range(40):
+            if kinds.count("work") > _WORK_BISECTIONS:
+                break
             mid = 0.5 * (lo + hi)
             xm = advance(x, u, mid) if mid > 0 else x
             if xm is not None and state_ok(xm)[0]:
@@ -332,10 +532,17 @@ def _locate_failure(sim: _Simulator, stroke: Stroke, x0: np.ndarray, p: np.ndarr
             _, cond, value = state_ok(xh)
             raise ValidityError(
                 f"the simulation of {system.name!r} left the model's validity at t = {t0 + hi:.9g} "
-                f"(segment {k + 1} of {stroke.n_segments}): condition {cond!r} "
+                f"({where_k}): condition {cond!r} "
                 f"({system.validity_conditions[cond]}) reaches {value:.3g} ≤ 0 near the state {where}"
             )
+        if "work" in kinds:
+            raise SimulationError(
+                f"the integration of {system.name!r} ran out of steps near t = {t0 + hi:.6g} ({where_k}, near the "
+                f"state {where}): more than max_steps = {sim.max_steps} CVODES steps in a watch interval; the "
+                "fields change fast there (a blow-up, a singular or stiff region) or the segment is long for "
+                "them; raise `max_steps` or shorten the segment"
+            )
         raise SimulationError(
-            f"the integration of {system.name!r} failed at t = {t0 + hi:.9g} (segment {k + 1} of "
-            f"{stroke.n_segments}) near the state {where}: the state or the fields are not finite there"
+            f"the integration of {system.name!r} failed at t = {t0 + hi:.9g} ({where_k}) "
+            f"near the state {where}: the state or the fields are not finite there"
         )

@@ -10,7 +10,17 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from ._definition import check_names, check_symbols, column, finite, metric_matrix, param_defaults_for, symbol_column
+from ._definition import (
+    check_names,
+    check_parameter_values,
+    check_symbols,
+    column,
+    finite,
+    metric_matrix,
+    param_defaults_for,
+    parameter_conditions,
+    symbol_column,
+)
 from ._errors import InvalidInputError, ParameterError, SystemDefinitionError
 from ._evaluation import Evaluator
 from ._threads import SYMBOLIC_LOCK
@@ -53,8 +63,14 @@ class DriftlessSystem:
     validity : mapping of str to casadi.SX, optional
         Named conditions of validity of the model: expressions in state and
         parameters whose every entry must be strictly positive. A value may
-        also be a pair ``(expression, description)``. Evaluation and rank
-        tests raise :class:`ValidityError` at states where one fails.
+        also be a pair ``(expression, description)``; the description should
+        name the coordinates and the range (it is quoted in errors). Every
+        consumer checks them where a state enters: evaluation, metrics and
+        rank tests raise :class:`ValidityError` at states where one fails,
+        simulations watch them along the path, optimal strokes keep them
+        with a margin, sweeps mark the points. Conditions that depend on the
+        parameters only are also checked at the defaults here and in
+        :meth:`with_param_defaults` (:class:`ParameterError`).
     description : str, optional
         One-line description.
     metadata : mapping, optional
@@ -176,8 +192,12 @@ class DriftlessSystem:
             check_symbols(expr, allowed, f"validity condition {key!r}")
             self._validity[key] = (expr, text)
 
-        # Input metric.
+        # Conditions on the parameters alone hold at the defaults.
         pvals = np.array([self._param_defaults[p] for p in self._param_names], dtype=float)
+        self._param_conditions = parameter_conditions(self._validity, self._state, self._params)
+        check_parameter_values(self._param_conditions, self._validity, self._param_names, pvals, self._name)
+
+        # Input metric.
         self._metric: ca.SX | None = None if metric is None else metric_matrix(
             metric, len(self._fields), self._state, self._params, allowed, self._default_point, pvals,
             ca.vertcat(ca.SX(0, 1), *[e for e, _ in self._validity.values()]),
@@ -360,7 +380,8 @@ class DriftlessSystem:
         Raises
         ------
         ParameterError
-            If a name is not a parameter or a value is not a finite number.
+            If a name is not a parameter, a value is not a finite number, or
+            the values fail a validity condition on the parameters alone.
         """
         unknown = sorted(set(values) - set(self._param_names))
         if unknown:
@@ -373,6 +394,8 @@ class DriftlessSystem:
         new._param_defaults = dict(self._param_defaults)
         for key, value in values.items():
             new._param_defaults[key] = finite(value, f"parameter {key!r}")
+        pvals = np.array([new._param_defaults[p] for p in self._param_names], dtype=float)
+        check_parameter_values(self._param_conditions, self._validity, self._param_names, pvals, self._name)
         return new
 
     def point(

@@ -29,6 +29,7 @@ quadrature), is with ``q̇ = H u`` (``H = [−M⁻¹G; I]``) the quadratic form
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import cached_property
@@ -37,12 +38,25 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from liecontrol import DriftlessSystem, ParameterError
-from liecontrol.checks import check_int
+from liecontrol import BudgetError, DriftlessSystem, ParameterError
+from liecontrol.checks import check_int, check_positive
 
 from .drag import DragLaw, drag_law
 
-__all__ = ["LinkChain", "DEFAULT_NODES", "check_n_links"]
+__all__ = [
+    "LinkChain",
+    "DEFAULT_NODES",
+    "DEFAULT_THICKNESS",
+    "MAX_LINKS",
+    "MAX_NODES",
+    "SLENDER_LIMIT",
+    "SLENDER_WARNING",
+    "FAR_FROM_WALL",
+    "check_n_links",
+    "rank_memory_estimate",
+    "segment_gap",
+    "folding_angle",
+]
 
 DEFAULT_NODES = 24
 """Gauss–Legendre nodes per link.
@@ -56,9 +70,219 @@ The linearised law's integrands are cubics: 2 nodes are exact.
 """
 
 
+DEFAULT_THICKNESS = 0.01
+"""Thickness of the links of a chain whose drag law has no thickness parameter ``r`` (free space).
+
+The free law's coefficients do not depend on it (only their ratio enters the motion); it enters the
+geometric validity conditions (links apart, no folding) and the slenderness check. Equal to the wall law's
+default ``r``.
+"""
+
+SLENDER_LIMIT = 0.5
+"""Thickness over the shortest link, ``r/L``, from which a chain is refused (:class:`~liecontrol.ParameterError`).
+
+Resistive-force theory treats each link as a slender filament, ``r ≪ L`` (Gray & Hancock 1955; Lighthill 1976;
+"Purcell swimmer near a wall", §2: ``0 < r ≪ L_i``); its coefficients are the first terms of an expansion in
+``ε = 1/log(2L/r)`` (slender-body theory, Cox 1970). At ``r/L = 1/2`` a link is a body of aspect ratio 2 and
+``ε = 1/log 4 = 0.72``: the expansion has no meaning. It is also a validity condition of the system
+(``slender``: ``L_k − 2r > 0`` for every link), so parameters given at evaluation are checked too.
+"""
+
+SLENDER_WARNING = 0.1
+"""``r/L`` above which a chain is built with a :class:`UserWarning` ("not slender"): ``ε = 1/log(2L/r) > 1/3``,
+the neglected terms of resistive-force theory are no longer small."""
+
+FAR_FROM_WALL = 1e8
+"""Largest height of a point of a wall swimmer, in swimmer lengths ``L_1 + … + L_N`` (condition ``wall_range``).
+
+The near-wall law of Katz, Blake & Paveri-Fontana (1975) is meant for ``r ≪ d ≲ L``; far from the wall the
+fields tend to those in free space with ``C_par/C_perp = 1/2``, the difference ``O(L/(d log(2d/r)))``. Beyond
+``10⁸`` swimmer lengths the wall changes the motion by less than about ``1e-9`` relative and its drag is
+computed from ``log(2d/r)`` of numbers near overflow (``y = 1e308`` gives NaN resistances): use a
+free-space system (``purcell-free``, ``nlink-free``) there.
+"""
+
+MAX_LINKS = 10
+"""Budget of links of a chain (``N``; raise it with ``max_links``).
+
+The chain itself is small (about 800·N SX operations with 24 nodes), but the questions asked of it are not: a
+chain is bracket-generating at depth 3, so its rank test builds brackets of depth ≤ 3 of ``N − 1`` fields,
+``m + m(m − 1)/2 + (m³ − m)/3`` Hall words (``m = N − 1``: 506 words for ``N = 12``), each an expression that
+grows with the fields. Measured peak memory of ``liecontrol rank nlink-wall`` (24 nodes): 0.16 GB (N = 4),
+0.50 GB (6), 1.5 GB (8), 3.8 GB (10, 130 s); :func:`rank_memory_estimate` fits them.
+"""
+
+MAX_NODES = 256
+"""Budget of Gauss–Legendre nodes per link (raise it with ``max_nodes``).
+
+The rule of ``n`` nodes is computed from an ``n × n`` matrix (numpy's ``leggauss``: ``8n²`` bytes, 80 GB for
+``n = 100000``), and the model grows like ``24·N·n`` SX operations. The integrands are analytic along every
+link, so the quadrature converges exponentially: 24 nodes agree with adaptive quadrature to 1e-12 relative
+wherever the swimmer is at least ``2r`` from the wall, 64 nodes to 3e-12 at ``0.6r`` (see
+:data:`DEFAULT_NODES`); more than a few hundred nodes only add rounding.
+"""
+
+
 def check_n_links(n_links: object) -> int:
-    """``n_links`` as an int, or a :class:`~liecontrol.ParameterError` unless it is an integer ≥ 2."""
+    """``n_links`` as an int, or a :class:`~liecontrol.ParameterError` unless it is an integer ≥ 2.
+
+    Parameters
+    ----------
+    n_links : object
+        The number of links.
+
+    Returns
+    -------
+    int
+    """
     return check_int(n_links, "N", 2, what="number of links", integral_float=True, error=ParameterError)
+
+
+def rank_memory_estimate(n_links: int, nodes: int = DEFAULT_NODES) -> float:
+    """Estimated peak memory, in bytes, of the depth-3 rank test of an ``n_links`` chain with ``nodes`` nodes.
+
+    A fit of measurements of ``liecontrol rank nlink-wall`` (see :data:`MAX_LINKS`): ``0.1 GB`` of the process
+    itself plus ``3.66 GB·(N/10)^4.35`` at 24 nodes, the latter growing like ``nodes^0.8`` (0.16, 0.26, 0.48 GB
+    for ``N = 4`` with 24, 96, 256 nodes).
+
+    Parameters
+    ----------
+    n_links : int
+        Number of links ``N``.
+    nodes : int
+        Gauss–Legendre nodes per link.
+
+    Returns
+    -------
+    float
+        Bytes.
+    """
+    return 0.1e9 + 3.66e9 * (n_links / 10) ** 4.35 * (nodes / DEFAULT_NODES) ** 0.8
+
+
+def _gigabytes(n_bytes: float) -> str:
+    return f"{n_bytes / 1e9:.3g} GB"
+
+
+def _check_budgets(n_links: int, nodes: int, max_links: Any, max_nodes: Any) -> None:
+    """Refuse a chain above the budgets of links and nodes before anything is built (:class:`BudgetError`)."""
+    max_links = check_int(max_links, "max_links", 2, what="budget of links", integral_float=True, error=ParameterError)
+    max_nodes = check_int(max_nodes, "max_nodes", 2, what="budget of nodes per link", integral_float=True,
+                          error=ParameterError)
+    if n_links > max_links:
+        estimate = rank_memory_estimate(n_links, nodes)
+        raise BudgetError(
+            f"`N` = {n_links} links is above the budget of {max_links} links (max_links): its depth-3 rank test "
+            f"needs an estimated {_gigabytes(estimate)} ({_gigabytes(rank_memory_estimate(max_links, nodes))} at "
+            f"N = {max_links}); pass max_links={n_links} (--param max_links={n_links}) to build it anyway",
+            estimate=float(n_links), budget=float(max_links),
+        )
+    if nodes > max_nodes:
+        rule = 8.0 * nodes * nodes
+        raise BudgetError(
+            f"`nodes` = {nodes} Gauss–Legendre nodes per link is above the budget of {max_nodes} (max_nodes): the "
+            f"rule alone needs an estimated {_gigabytes(rule)} and the model about {24 * n_links * nodes:.3g} "
+            f"operations; {DEFAULT_NODES} nodes are accurate to 1e-12 (64 within 0.6r of the wall); pass "
+            f"max_nodes={nodes} (--param max_nodes={nodes}) to build it anyway",
+            estimate=float(nodes), budget=float(max_nodes),
+        )
+
+
+def folding_angle(length: Any, r: Any) -> Any:
+    """The largest relative angle ``α_max = 2 arccos(r/(2ℓ))`` at a hinge before its two links fold onto each other.
+
+    The angle between two adjacent links is ``π − |α|``; the points at distance ``ℓ`` (the shorter link)
+    from the hinge on both links are ``2ℓ sin((π − |α|)/2) = 2ℓ cos(α/2)`` apart (``|α| ≤ π``), and the links
+    of thickness ``r`` overlap beyond their joint when that is less than ``r``: ``|α| < α_max`` is the
+    condition, ``α_max ≈ π − r/ℓ`` for slender links. Written as a range of ``α`` rather than as
+    ``2ℓ|cos(α/2)| > r`` (which is periodic) so that a path that folds the links stays outside the range
+    afterwards, where the watch points of a simulation see it (the paper takes ``α ∈ [−π, π)``).
+
+    Parameters
+    ----------
+    length : float or casadi.SX
+        The shorter of the two links.
+    r : float or casadi.SX
+        Their thickness (``0 < r < 2ℓ``).
+
+    Returns
+    -------
+    float or casadi.SX
+        ``α_max`` in radians.
+    """
+    if isinstance(length, ca.SX) or isinstance(r, ca.SX):
+        return 2 * ca.acos(r / (2 * length))
+    return float(2 * np.arccos(r / (2 * length)))
+
+
+def _cross(u: ca.SX, v: ca.SX) -> ca.SX:
+    return u[0] * v[1] - u[1] * v[0]
+
+
+def _point_segment_distance(p: ca.SX, a: ca.SX, b: ca.SX) -> ca.SX:
+    """Distance from the point ``p`` to the segment ``[a, b]`` (``a ≠ b``)."""
+    ab = b - a
+    t = ca.fmin(ca.fmax(ca.dot(p - a, ab) / ca.dot(ab, ab), 0), 1)
+    return ca.norm_2(p - a - t * ab)
+
+
+def segment_gap(a0: ca.SX, a1: ca.SX, b0: ca.SX, b1: ca.SX) -> ca.SX:
+    """Signed distance of the planar segments ``[a0, a1]`` and ``[b0, b1]``: their distance, negative when they cross.
+
+    Two segments that do not cross are closest at an end point of one of them, so their distance is the
+    smallest of the four end-point-to-segment distances; they cross when each one's end points lie strictly
+    on both sides of the other's line (signs of the cross products). Continuous: at the onset of a crossing an
+    end point lies on the other segment and both forms are 0.
+
+    Parameters
+    ----------
+    a0, a1, b0, b1 : casadi.SX, shape (2, 1)
+        End points.
+
+    Returns
+    -------
+    casadi.SX
+        Scalar.
+    """
+    d = ca.fmin(
+        ca.fmin(_point_segment_distance(a0, b0, b1), _point_segment_distance(a1, b0, b1)),
+        ca.fmin(_point_segment_distance(b0, a0, a1), _point_segment_distance(b1, a0, a1)),
+    )
+    crossing = ca.logic_and(
+        _cross(a1 - a0, b0 - a0) * _cross(a1 - a0, b1 - a0) < 0,
+        _cross(b1 - b0, a0 - b0) * _cross(b1 - b0, a1 - b0) < 0,
+    )
+    return ca.if_else(crossing, -d, d)
+
+
+def _check_slender(r: float, lengths: Mapping[str, float]) -> None:
+    """Refuse links that are not slender (``r/L ≥ SLENDER_LIMIT``), warn above :data:`SLENDER_WARNING`."""
+    short = min(lengths, key=lengths.__getitem__)
+    ratio = r / lengths[short]
+    where = f"`r` (link thickness) = {r:g} against the shortest link {short} = {lengths[short]:g}: r/L = {ratio:.3g}"
+    if ratio >= SLENDER_LIMIT:
+        raise ParameterError(
+            f"{where} ≥ {SLENDER_LIMIT:g}: the links are not slender, and resistive-force theory describes slender "
+            f"links (r ≪ L); give r < {SLENDER_LIMIT:g}·L (r ≤ {SLENDER_WARNING:g}·L for its accuracy)"
+        )
+    if ratio > SLENDER_WARNING:
+        warnings.warn(
+            f"{where} > {SLENDER_WARNING:g}: the links are not slender, resistive-force theory (r ≪ L) is inaccurate "
+            "there (its expansion parameter 1/log(2L/r) is above 1/3)",
+            UserWarning,
+            stacklevel=4,
+        )
+
+
+def _gauss_legendre(nodes: int) -> tuple[np.ndarray, np.ndarray]:
+    """Nodes and weights of the ``nodes``-point Gauss–Legendre rule on ``[−1, 1]``."""
+    try:
+        return np.polynomial.legendre.leggauss(nodes)
+    except MemoryError:
+        raise BudgetError(
+            f"the Gauss–Legendre rule of {nodes} nodes needs about {_gigabytes(8.0 * nodes * nodes)}, more than this "
+            f"machine has; use at most {MAX_NODES} nodes per link", estimate=float(nodes), budget=float(MAX_NODES),
+        ) from None
 
 
 @dataclass(frozen=True)
@@ -90,6 +314,40 @@ class LinkChain:
         Gauss–Legendre nodes per link.
     name : str, optional
         Name of the system.
+    thickness : float, optional
+        Thickness of the links when the drag law has no parameter ``r`` (default :data:`DEFAULT_THICKNESS`);
+        with a law that has one, the thickness is that parameter and this must not be given.
+    max_links, max_nodes : int, default :data:`MAX_LINKS`, :data:`MAX_NODES`
+        Budgets of ``N`` and ``nodes``: a chain above them is refused before anything is built
+        (:class:`~liecontrol.BudgetError` with the estimated cost).
+
+    Raises
+    ------
+    ParameterError
+        On bad numbers, or links that are not slender (``r/L ≥`` :data:`SLENDER_LIMIT`; above
+        :data:`SLENDER_WARNING` a :class:`UserWarning` says so).
+    BudgetError
+        Above the budgets of links or nodes.
+
+    Notes
+    -----
+    **Validity conditions** (:meth:`validity`; every entry must be > 0, else
+    :class:`~liecontrol.ValidityError` wherever a state or parameters enter):
+
+    - ``positive_lengths``: ``L_k > 0``.
+    - ``slender``: ``L_k − 2r > 0`` (``r/L < 1/2``, :data:`SLENDER_LIMIT`).
+    - the drag law's own, e.g. ``wall_clearance``: every point of the centreline at ``d > r/2`` from the wall,
+      i.e. the link of thickness ``r`` does not touch it (also the pole of the log law).
+    - ``wall_range`` (wall laws): every point within :data:`FAR_FROM_WALL` swimmer lengths of the wall.
+    - ``no_folding``: every relative angle in ``(−α_max, α_max)``, ``α_max = 2 arccos(r/(2ℓ))``,
+      ``ℓ = min(L_k, L_{k±1})`` (:func:`folding_angle`). The angle between two adjacent links is
+      ``π − |α|``; the points at distance ``ℓ`` from the hinge on both links are ``2ℓ cos(α/2)`` apart, and
+      the links fold onto each other (overlap beyond their joint) when that is less than their thickness.
+      For ``r/ℓ = 0.01`` this is ``|α| < π − 0.01``.
+    - ``links_apart`` (``N ≥ 3``): any two links that are not neighbours keep their centrelines more than ``r``
+      apart: :func:`segment_gap` ``− r > 0`` (negative when they cross). For the Purcell swimmer the one such
+      pair is the two outer links; an outer link and the central one are neighbours (``no_folding``).
+    - ``regular_resistance``: ``det M / (M11 M22 M33) > 1e-12``.
     """
 
     def __init__(
@@ -104,9 +362,13 @@ class LinkChain:
         param_defaults: Mapping[str, float] | None = None,
         nodes: int = DEFAULT_NODES,
         name: str | None = None,
+        thickness: float | None = None,
+        max_links: int = MAX_LINKS,
+        max_nodes: int = MAX_NODES,
     ) -> None:
         n_links = check_n_links(n_links)
         nodes = check_int(nodes, "nodes", 2, what="Gauss–Legendre nodes per link", error=ParameterError)
+        _check_budgets(n_links, nodes, max_links, max_nodes)
         self.n_links = N = int(n_links)
         self.nodes = int(nodes)
         self.drag = drag_law(drag)
@@ -139,6 +401,17 @@ class LinkChain:
             if not np.isfinite(value) or value <= 0:
                 raise ParameterError(f"parameter {key} must be a positive number, got {value!r}")
         self.param_defaults = {**dict(zip(self.length_names, defaults_l)), **law_defaults}
+        if "r" in law_defaults:
+            if thickness is not None:
+                raise ParameterError(
+                    f"`thickness` is the drag law {self.drag.name!r}'s parameter r; set r instead"
+                )
+            r_value = law_defaults["r"]
+        else:
+            r_value = DEFAULT_THICKNESS if thickness is None else check_positive(
+                thickness, "r", what="link thickness", error=ParameterError)
+        self.thickness_value = float(r_value)
+        _check_slender(r_value, dict(zip(self.length_names, defaults_l)))
         self.name = name or f"nlink-{N}-{self.drag.name}"
         self.links = tuple(_Link(k, int(np.sign(k - c))) for k in range(N))
         self._others = others
@@ -149,6 +422,7 @@ class LinkChain:
         self.length_symbols = [ca.SX.sym(nm) for nm in self.length_names]
         self.law_symbols = {nm: ca.SX.sym(nm) for nm in law_defaults}
         self.p = ca.vertcat(*self.length_symbols, *self.law_symbols.values())
+        self.thickness: ca.SX = self.law_symbols["r"] if "r" in self.law_symbols else ca.SX(self.thickness_value)
 
     # ----------------------------------------------------------------- geometry
     @cached_property
@@ -234,7 +508,7 @@ class LinkChain:
         (``k = 0, 1, 2``) of the drag coefficients, taken by Gauss–Legendre
         quadrature with :attr:`nodes` nodes.
         """
-        t, w = np.polynomial.legendre.leggauss(self.nodes)
+        t, w = _gauss_legendre(self.nodes)
         q = self.q
         out = []
         for k in range(self.n_links):
@@ -293,7 +567,7 @@ class LinkChain:
 
     def dissipation_by_nodes(self) -> ca.SX:
         """``D`` as the plain node-by-node Gauss–Legendre sum of ``Jᵀ K J`` (a reference for tests)."""
-        t, w = np.polynomial.legendre.leggauss(self.nodes)
+        t, w = _gauss_legendre(self.nodes)
         q = self.q
         total = ca.SX.zeros(q.numel(), q.numel())
         for k in range(self.n_links):
@@ -310,7 +584,7 @@ class LinkChain:
 
     def resistance_by_nodes(self) -> ca.SX:
         """``R`` as the plain node-by-node Gauss–Legendre sum of :meth:`density_matrix` (a reference for tests)."""
-        t, w = np.polynomial.legendre.leggauss(self.nodes)
+        t, w = _gauss_legendre(self.nodes)
         total = ca.SX.zeros(3, self.q.numel())
         for k in range(self.n_links):
             Lk = self.length_symbols[k]
@@ -359,14 +633,54 @@ class LinkChain:
         return out
 
     def validity(self) -> dict[str, tuple[ca.SX, str]]:
-        """Validity conditions: positive lengths, the drag law's conditions, a regular resistance matrix."""
+        """The validity conditions of the chain, by name: ``(expression, description)`` (see the class notes).
+
+        Returns
+        -------
+        dict of str to (casadi.SX, str)
+            Every entry of every expression must be > 0.
+        """
+        L, r, N = self.length_symbols, self.thickness, self.n_links
         ends = self.end_points()[1, :].T
         M = self.grand_resistance
         det = ca.det(M)
         conditions: dict[str, tuple[ca.SX, str]] = {
-            "positive_lengths": (ca.vertcat(*self.length_symbols), "link lengths are positive"),
+            "positive_lengths": (ca.vertcat(*L), "link lengths are positive"),
+            "slender": (
+                ca.vertcat(*[Lk - 2 * r for Lk in L]),
+                "every link is slender: its length minus twice its thickness r is positive (r/L < 1/2; "
+                "resistive-force theory assumes r ≪ L)",
+            ),
         }
         conditions.update(self.drag.validity(ends, self.q[1], self.law_symbols))
+        if self.drag.name != "free":
+            conditions["wall_range"] = (
+                FAR_FROM_WALL * sum(L[1:], L[0]) - ends,
+                f"the height y of every point of the swimmer is at most {FAR_FROM_WALL:.0e} swimmer lengths ("
+                + " + ".join(self.length_names) + "); farther from the wall, use a free-space system",
+            )
+        hinges, labels = [], []
+        for k in range(N - 1):
+            outer = k if k < self.central else k + 1  # the link of the pair farther from the centre
+            alpha = self.q[3 + self._others.index(outer)]
+            widest = folding_angle(ca.fmin(L[k], L[k + 1]), r)
+            hinges += [widest - alpha, alpha + widest]
+            labels.append(self.angle_names[self._others.index(outer)])
+        conditions["no_folding"] = (
+            ca.vertcat(*hinges),
+            f"adjacent links do not fold onto each other: every relative angle ({', '.join(labels)}) stays in "
+            "(−α_max, α_max), α_max = 2·arccos(r / (2·min(L_k, L_k±1))) ≈ π − r/L",
+        )
+        if N >= 3:
+            seg = [(self._hinges[k], self.offset(k, L[k])) for k in range(N)]
+            gaps = [segment_gap(*seg[i], *seg[j]) - r for i in range(N) for j in range(i + 2, N)]
+            names = self.length_names
+            pairs = ", ".join(f"{names[i]}–{names[j]}" for i in range(N) for j in range(i + 2, N))
+            conditions["links_apart"] = (
+                ca.vertcat(*gaps),
+                f"links that are not neighbours neither cross nor touch: their centrelines are more than the "
+                f"thickness r apart (links {pairs})",
+            )
         conditions["regular_resistance"] = (
             det / (M[0, 0] * M[1, 1] * M[2, 2]) - 1e-12,
             "the grand resistance matrix is regular (det M / (M11 M22 M33) > 1e-12)",

@@ -13,8 +13,8 @@ from __future__ import annotations
 
 from liecontrol import DriftlessSystem, ParameterError, SystemPlugin
 
-from .chain import DEFAULT_NODES, LinkChain, check_n_links
-from .drag import DragLaw
+from .chain import DEFAULT_NODES, MAX_LINKS, MAX_NODES, LinkChain, check_n_links
+from .drag import DragLaw, drag_law
 
 __all__ = [
     "purcell",
@@ -52,6 +52,7 @@ def purcell(
     ratio: float | None = None,
     nodes: int = DEFAULT_NODES,
     name: str | None = None,
+    max_nodes: int = MAX_NODES,
 ) -> DriftlessSystem:
     """The Purcell three-link swimmer with a given drag law.
 
@@ -67,9 +68,15 @@ def purcell(
         an error (both would set the same link).
     r, mu, ratio : float, optional
         Defaults of the drag law's parameters (thickness 0.01, viscosity 1,
-        ``C_par/C_perp`` 1/2 for the free law).
+        ``C_par/C_perp`` 1/2 for the free law). The free law has no parameter
+        ``r``: there ``r`` is the links' thickness used by the validity
+        conditions only (default 0.01).
     nodes : int
         Gauss–Legendre nodes per link.
+    name : str, optional
+        Name of the system (default ``purcell-<law>``).
+    max_nodes : int, default :data:`~swimmers.chain.MAX_NODES`
+        Budget of ``nodes`` (a :class:`~liecontrol.BudgetError` above it).
 
     Returns
     -------
@@ -77,6 +84,30 @@ def purcell(
         State ``(x, y, theta, alpha_m, alpha_p)``, fields ``h_m``, ``h_p``,
         parameters ``L_m, L_0, L_p`` and the drag law's; default point
         ``(0, 2, 0, 0, 0)`` (the paper's numerical experiments).
+
+    Raises
+    ------
+    ParameterError
+        On bad lengths or drag parameters, or links that are not slender
+        (``r/L ≥ 1/2``; a :class:`UserWarning` above ``r/L = 0.1``).
+    BudgetError
+        Above the budget of nodes.
+
+    Notes
+    -----
+    Validity conditions (a :class:`~liecontrol.ValidityError` at states or
+    parameters where one fails; derivations in :class:`~swimmers.chain.LinkChain`):
+    with the hinges ``H∓ = x ∓ (L_0/2) e⁽⁰⁾`` and the tips ``T₋ = H₋ − L_m e⁽⁻¹⁾``,
+    ``T₊ = H₊ + L_p e⁽¹⁾`` (eq. 62),
+
+    - the outer links do not fold onto the central one (``no_folding``):
+      ``2 min(L_∓, L_0) |cos(α_∓/2)| > r``, i.e. ``|α_∓| < π − r/L`` for small ``r/L``;
+    - the outer links do not cross or touch each other (``links_apart``): the segments
+      ``[H₋, T₋]`` and ``[H₊, T₊]`` are more than ``r`` apart;
+    - no point touches the wall (``wall_clearance``: height of every end point ``> r/2``) and the
+      swimmer is within ``10⁸`` lengths of it (``wall_range``), for the wall laws;
+    - slender links (``slender``: ``r/L < 1/2``), positive lengths and drag parameters, and a
+      regular resistance matrix.
     """
     for short, long_names in (("lam", ("L_0",)), ("L", ("L_m", "L_p"))):
         given = [nm for nm, v in (("lam", lam), ("L", L), ("L_m", L_m), ("L_0", L_0), ("L_p", L_p))
@@ -90,7 +121,7 @@ def purcell(
     for key, value in (("L_m", L_m), ("L_0", L_0), ("L_p", L_p)):
         if value is not None:
             lengths[key] = value
-    law_params = {k: v for k, v in (("r", r), ("mu", mu), ("ratio", ratio)) if v is not None}
+    law_params, thickness = _law_params(drag, r, mu, ratio)
     chain = LinkChain(
         3,
         drag,
@@ -101,6 +132,8 @@ def purcell(
         param_defaults=law_params,
         nodes=nodes,
         name=name or f"purcell-{_law_name(drag)}",
+        thickness=thickness,
+        max_nodes=max_nodes,
     )
     metadata = {}
     if L_m is None and L_0 is None and L_p is None:
@@ -114,6 +147,16 @@ def purcell(
 
 def _law_name(drag: str | DragLaw) -> str:
     return drag if isinstance(drag, str) else drag.name
+
+
+def _law_params(
+    drag: str | DragLaw, r: float | None, mu: float | None, ratio: float | None
+) -> tuple[dict[str, float], float | None]:
+    """The drag law's parameter defaults given, and the thickness for a law without a parameter ``r``."""
+    law_params = {k: v for k, v in (("r", r), ("mu", mu), ("ratio", ratio)) if v is not None}
+    if r is not None and "r" not in drag_law(drag).parameters():
+        return {k: v for k, v in law_params.items() if k != "r"}, r
+    return law_params, None
 
 
 def purcell_wall(**kwargs) -> DriftlessSystem:
@@ -140,16 +183,44 @@ def nlink(
     mu: float | None = None,
     ratio: float | None = None,
     nodes: int = DEFAULT_NODES,
+    max_links: int = MAX_LINKS,
+    max_nodes: int = MAX_NODES,
 ) -> DriftlessSystem:
     """A chain of ``N`` equal links (length parameters ``L1 … LN``, default ``L``).
 
     The central link is number ``(N − 1) // 2 + 1``; the controls are the
     rates of the ``N − 1`` relative angles ``alpha_k`` (fields ``h_k``).
+
+    Parameters
+    ----------
+    N : int
+        Number of links, ``2 ≤ N ≤ max_links``.
+    drag : str or DragLaw
+        ``'free'``, ``'wall'``, ``'wall-linearized'`` or a drag-law object.
+    L : float
+        Default length of every link.
+    r, mu, ratio : float, optional
+        Defaults of the drag law's parameters, as in :func:`purcell` (``r`` is
+        the thickness of the links in free space too).
+    nodes : int
+        Gauss–Legendre nodes per link.
+    max_links, max_nodes : int, default :data:`~swimmers.chain.MAX_LINKS`, :data:`~swimmers.chain.MAX_NODES`
+        Budgets of ``N`` and ``nodes``: above them a :class:`~liecontrol.BudgetError`
+        with the estimated cost, before anything is built.
+
+    Returns
+    -------
+    DriftlessSystem
+        State ``(x, y, theta, alpha_k …)`` of shape ``(N + 2, 1)``, ``N − 1`` fields. Validity conditions
+        as in :class:`~swimmers.chain.LinkChain`: no two links that are not neighbours cross or touch
+        (``links_apart``), no hinge folds (``no_folding``: ``|α_k|`` away from ``π``), slender links,
+        and for the wall laws no point touching the wall.
     """
     N = check_n_links(N)
-    law_params = {k: v for k, v in (("r", r), ("mu", mu), ("ratio", ratio)) if v is not None}
+    law_params, thickness = _law_params(drag, r, mu, ratio)
     chain = LinkChain(
-        N, drag, lengths=[L] * N, param_defaults=law_params, nodes=nodes, name=f"nlink-{N}-{_law_name(drag)}"
+        N, drag, lengths=[L] * N, param_defaults=law_params, nodes=nodes, name=f"nlink-{N}-{_law_name(drag)}",
+        thickness=thickness, max_links=max_links, max_nodes=max_nodes,
     )
     return chain.system(description=f"{N}-link swimmer, {chain.drag.name} drag")
 

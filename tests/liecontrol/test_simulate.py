@@ -111,6 +111,11 @@ def test_blow_up_is_a_simulation_error():
     [
         (dict(rtol=0), "rtol"),
         (dict(atol=2.0), "atol"),
+        (dict(rtol=1e-20), r"`rtol` must be in \[1e-14, 1\), got 1e-20.*roundoff"),
+        (dict(rtol=9e-15), r"`rtol` must be in \[1e-14"),
+        (dict(max_steps=0), r"`max_steps`.*>= 1"),
+        (dict(max_steps=2.5), "`max_steps`"),
+        (dict(max_steps=True), "`max_steps`"),
         (dict(dense=0), "dense"),
         (dict(stroke=[]), "non-empty"),
         (dict(x0=np.zeros((3, 3)), stroke=[Stroke([1.0], [[1.0, 0.0]], ("f", "g"))] * 2), "batch sizes disagree"),
@@ -153,3 +158,50 @@ def test_without_a_compiler_jit_keeps_the_virtual_machine(monkeypatch):
     h = lc.load_system("heisenberg")
     r = simulate(h, lc.commutator_stroke(h, "[f,g]", 0.2), [0, 0, 0], jit=True)
     np.testing.assert_allclose(r.final, [0, 0, 0.08], atol=1e-12)
+
+
+def test_smallest_tolerance_is_honoured():
+    """``RTOL_MIN = 1e-14`` runs where CVODES stops below about 1e-16 ('too much accuracy requested')."""
+    h = lc.load_system("heisenberg")
+    s = lc.commutator_stroke(h, "[f,g]", 0.1)
+    end = simulate(h, s, [0, 0, 0], rtol=lc._simulate.RTOL_MIN, atol=1e-300).final
+    np.testing.assert_allclose(end, [0, 0, 2 * 0.01], atol=1e-15)
+
+
+def test_long_segment_is_refused_before_integrating(monkeypatch):
+    """The unicycle on a circle (``u = (1, 1)``): ``v = (cos θ, sin θ, 1)``, ``Dv·v = (−sin θ, cos θ, 0)``, so the
+    velocity turns at ``κ = |Dv·v|/|v| = 1/√2``; a segment of duration ``τ`` needs at least ``τκ/8`` steps per
+    watch interval (8 per segment)."""
+    uni = lc.load_system("unicycle")
+    sim = lc._simulate.simulator(uni, 1e-10, 1e-12, lc._simulate.WATCH_POINTS)
+    monkeypatch.setattr(type(sim), "stroke_call", lambda *a: pytest.fail("integrated"))
+    with pytest.raises(lc.BudgetError, match=r"max_steps = 10000.*segment 2 of 2.*raise `max_steps`") as info:
+        simulate(uni, Stroke([1.0, 1e9], [[1.0, 0.0], [1.0, 1.0]], uni.field_names), [0, 0, 0])
+    assert info.value.estimate == pytest.approx(1e9 / np.sqrt(2) / 8, rel=1e-12)
+    assert info.value.budget == 10000
+    assert isinstance(info.value, InvalidInputError)
+
+
+def test_straight_long_segments_are_not_refused():
+    """Driving straight (``θ`` constant) or turning on the spot, the velocity does not turn: no work bound."""
+    uni = lc.load_system("unicycle")
+    end = simulate(uni, Stroke([1e9, 1e9], [[1.0, 0.0], [0.0, 1e-9]], uni.field_names), [0, 0, 0]).final
+    np.testing.assert_allclose(end, [1e9, 0, 1.0], rtol=1e-12)
+
+
+def test_step_budget_exhausted_at_run_time_names_it():
+    """The circle of duration 2·10⁴ passes the estimate (1768 steps per interval) but needs about 8 steps per
+    radian: with ``max_steps = 2000`` CVODES runs out; with more steps it ends on the exact circle."""
+    uni = lc.load_system("unicycle")
+    tau = 2e4
+    stroke = Stroke([tau], [[1.0, 1.0]], uni.field_names)
+    with pytest.raises(SimulationError, match=r"ran out of steps.*max_steps = 2000.*raise `max_steps`"):
+        simulate(uni, stroke, [0, 0, 0], max_steps=2000)
+    end = simulate(uni, stroke, [0, 0, 0], max_steps=100000).final
+    np.testing.assert_allclose(end, [np.sin(tau), 1 - np.cos(tau), tau], atol=1e-4)
+
+
+def test_dense_output_budget():
+    h = lc.load_system("heisenberg")
+    with pytest.raises(lc.BudgetError, match="`dense`"):
+        simulate(h, Stroke([1.0], [[1.0, 0.0]], ("f", "g")), [0, 0, 0], dense=10**8)

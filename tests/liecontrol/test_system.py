@@ -313,6 +313,35 @@ def test_validity_conditions_are_checked():
         sys_.check_validity([0.0, -1.0])
 
 
+def _rod_system(length: float = 1.0, thickness: float = 0.1) -> DriftlessSystem:
+    """A rod of ``length`` and ``thickness`` (parameters) sliding on a line, valid for ``length > 2·thickness``."""
+    s, L, r = ca.SX.sym("s"), ca.SX.sym("L"), ca.SX.sym("r")
+    return DriftlessSystem(
+        ca.vertcat(s), {"f": ca.vertcat(L)}, params=ca.vertcat(L, r), param_defaults={"L": length, "r": thickness},
+        validity={"slender": (L - 2 * r, "L > 2r"), "ahead": (s + 10, "s > -10")}, name="rod",
+    )
+
+
+def test_conditions_on_the_parameters_alone_are_checked_where_parameters_enter():
+    """``slender`` does not depend on the state: it holds or fails at every state, so it is a condition on the
+    parameter values, checked at the defaults, in ``with_param_defaults`` and (as before) at evaluation."""
+    rod = _rod_system()
+    with pytest.raises(ParameterError, match=r"the parameters L = 0\.1, r = 0\.1 of 'rod' fail its condition "
+                                             r"'slender' \(L > 2r\): it is -0\.1, it must be > 0"):
+        _rod_system(length=0.1)
+    with pytest.raises(ParameterError, match="slender"):
+        rod.with_param_defaults(r=0.5)
+    assert rod.with_param_defaults(r=0.4).param_defaults["r"] == 0.4
+    with pytest.raises(ValidityError, match="slender"):
+        rod.evaluate("f", [0.0], {"r": 0.5})
+    # the state-dependent condition does not make the defaults invalid; a pickled copy checks the same
+    import pickle
+
+    back = pickle.loads(pickle.dumps(rod))
+    with pytest.raises(ParameterError, match="slender"):
+        back.with_param_defaults(L=0.1)
+
+
 def test_non_finite_fields_are_errors_not_nans():
     s = ca.SX.sym("s", 2)
     sys_ = DriftlessSystem(s, {"f": ca.vertcat(1 / s[0], 0), "g": ca.vertcat(0, 1)}, name="sing")

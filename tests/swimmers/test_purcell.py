@@ -406,7 +406,7 @@ def test_states_at_or_below_the_wall_are_errors(exact, lin, q, condition):
 def test_linearized_drag_turning_negative_is_an_error(lin):
     # no point touches the wall, but a tip rises by more than y·ℓ above the midpoint, where G + sK < 0
     q = [0, 0.02, 0.3, -0.8, 1.0]
-    pv = {"L_m": 0.05, "L_0": 0.02, "L_p": 0.05, "r": 0.01}
+    pv = {"L_m": 0.05, "L_0": 0.02, "L_p": 0.05, "r": 0.005}  # r/L_0 = 1/4: slender enough to be valid
     with pytest.raises(lc.ValidityError, match="positive_linearized_drag"):
         lin.evaluate("h_m", q, pv)
     purcell("wall").evaluate("h_m", q, pv)  # the exact law is valid there
