@@ -244,7 +244,7 @@ def steer(
     Raises
     ------
     ValidityError
-        When the target lies outside the model's validity.
+        When the start or the target lies outside the model's validity.
     BudgetError
         When the target is farther than ``max_steps · max_step``.
     SteeringError
@@ -272,6 +272,10 @@ def steer(
     progress, strict = check_bool(progress, "progress"), check_bool(strict, "strict")
     if method not in ("brackets", "optimal"):
         raise InvalidInputError(f"`method` must be 'brackets' or 'optimal', got {method!r}")
+    try:
+        system.check_validity(start, params)
+    except ValidityError as exc:
+        raise ValidityError(f"`x0` (--at): {exc}") from None
     try:
         system.check_validity(goal, params)
     except ValidityError as exc:
@@ -361,19 +365,31 @@ def _step(
 ) -> tuple[SynthesisResult, str]:
     """One synthesized step from ``x`` towards ``x + gap`` and what set its length."""
     from ._synthesis import MAX_AMPLITUDE, RESOLUTION, synthesize_quiet
+
+    def stopped(exc: Exception) -> SteeringError:
+        return SteeringError(f"steering stopped at {system.format_point(x)}, {dist:.3g} from the target: {exc}")
+
     size, limit = (dist, "distance") if dist <= max_step else (max_step, "max_step")
-    halvings = 0
     try:
         report = rank_test(system, x, params=params)
-        if report.bracket_generating:
-            c = np.linalg.solve(report.values.T, gap / dist)
-            k = np.array([word_depth(parse_word(w)) for w in report.spanning])
-            used = np.abs(c) > 1e-12 * np.abs(c).max()
-            by_amplitude = float(np.min(max_amplitude ** k[used] / np.abs(c[used])))
-            if by_amplitude < size:
-                size, limit = by_amplitude, "max_amplitude"
-        res, failure = None, None
-        scale = max(1.0, float(np.max(np.abs(x))))
+    except LieControlError as exc:
+        raise stopped(exc) from exc
+    if report.bracket_generating:
+        c = np.linalg.solve(report.values.T, gap / dist)
+        k = np.array([word_depth(parse_word(w)) for w in report.spanning])
+        used = np.abs(c) > 1e-12 * np.abs(c).max()
+        by_amplitude = float(np.min(max_amplitude ** k[used] / np.abs(c[used])))
+        if by_amplitude < size:
+            size, limit = by_amplitude, "max_amplitude"
+    scale = max(1.0, float(np.max(np.abs(x))))
+    shortest = 2e3 * RESOLUTION * scale  # shorter steps are resolved to worse than 1e-3 of their length
+    if limit != "distance" and size < shortest:
+        option = {"max_step": f"`max_step` (--max-step) = {max_step:g}",
+                  "max_amplitude": f"`max_amplitude` (--max-amplitude) = {max_amplitude:g}"}[limit]
+        raise InvalidInputError(f"{option} limits the steps to {size:.2g}, too short to resolve at a state of "
+                                f"magnitude {scale:g} (at least {shortest:.2g}); raise it")
+    res, failure, halvings = None, None, 0
+    try:
         for attempt in range(6):
             # a step too short for STEP_TOL gets the tolerance rounding allows (synthesize refuses a finer one)
             step_tol = min(0.5, max(STEP_TOL, 2 * RESOLUTION * scale / size))
@@ -391,9 +407,7 @@ def _step(
         if res is None:
             raise failure  # type: ignore[misc]
     except (InvalidInputError, LieControlError) as exc:
-        raise SteeringError(
-            f"steering stopped at {system.format_point(x)}, {dist:.3g} from the target: {exc}"
-        ) from exc
+        raise stopped(exc) from exc
     return res, limit + (f", halved {halvings}×" if halvings else "")
 
 

@@ -143,8 +143,14 @@ def test_steer_reports_what_limited_the_steps(capsys):
         (["--max-step", "0"], "`max_step`"),
         (["--tol", "1e-20"], "`tol` must be >= 1e-14"),
         (["--max-amplitude", "nan"], "`max_amplitude`"),
+        (["--max-amplitude", "1e-9"], "too short to resolve"),
     ],
 )
 def test_steer_bad_input(capsys, argv, match):
     code, out, err = run(capsys, "steer", "heisenberg", "--to", "z=0.1", "--quiet", *argv)
     assert code == 2 and out == "" and match in one_error_line(err)
+
+
+def test_steer_from_outside_the_validity_exits_2(capsys):
+    code, out, err = run(capsys, "steer", "purcell-wall", "--at", "y=0.001", "--to", "y=0.2", "--quiet")
+    assert code == 2 and out == "" and one_error_line(err).startswith("liecontrol: error: `x0` (--at): the state")

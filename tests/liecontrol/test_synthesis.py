@@ -121,6 +121,11 @@ def test_steer_into_the_wall_stops_clearly(swimmer):
         steer(swimmer, {"y": 0.3}, swimmer.point({"y": 0.001}))
 
 
+def test_steer_from_outside_the_validity_is_bad_input(swimmer):
+    with pytest.raises(lc.ValidityError, match="`x0`.*wall_clearance"):
+        steer(swimmer, swimmer.point({"y": 0.001}), swimmer.point({"y": 0.3}))
+
+
 def test_steer_near_the_wall_shortens_steps(swimmer):
     # at y = 0.3 a full-size first step would bend a link into the wall; shorter steps get there
     res = steer(swimmer, {"y": 0.3}, swimmer.point({"y": 0.3, "x": 0.02}))
@@ -313,6 +318,7 @@ def test_max_step_bounds_every_step_and_the_limit_is_reported():
         (dict(tol=1e-20), r"`tol` must be >= 1e-14"),
         (dict(progress="yes"), "`progress`"),
         (dict(method="fast"), "`method`"),
+        (dict(max_amplitude=1e-9), r"`max_amplitude` \(--max-amplitude\) = 1e-09 limits the steps to 2e-18, too short"),
     ],
 )
 def test_steer_bad_input(kwargs, match):
