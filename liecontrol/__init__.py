@@ -10,6 +10,8 @@ rank tests; a catalog of systems found through the entry-point group
 from ._bases import hall_basis as hall_basis
 from ._bases import lyndon_basis as lyndon_basis
 from ._bases import witt_dimension as witt_dimension
+from ._budget import Budget as Budget
+from ._budget import budget as budget
 from ._errors import BudgetError as BudgetError
 from ._errors import ConvergenceError as ConvergenceError
 from ._errors import ConvergenceWarning as ConvergenceWarning
@@ -91,6 +93,8 @@ def __dir__() -> list[str]:
     return sorted(set(globals()) | set(_SYMBOLIC))
 
 __all__ = [
+    "Budget",
+    "budget",
     "DriftlessSystem",
     "Evaluator",
     "RankReport",

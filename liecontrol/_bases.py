@@ -17,15 +17,18 @@ Internally an element is a tree: a generator name (``str``) or a pair
 from __future__ import annotations
 
 import numbers
-from collections.abc import Iterator, Sequence
+import threading
+from collections import OrderedDict
+from collections.abc import Iterator, Mapping, Sequence
 from functools import lru_cache
 
+from ._budget import Budget, check, hall_count, using, witt_count
 from ._checks import positive_int
 from ._errors import InvalidInputError
 from ._words import Tree as _Tree
-from ._words import format_word, word_depth
+from ._words import format_word
 
-__all__ = ["witt_dimension", "lyndon_basis", "hall_basis"]
+__all__ = ["witt_dimension", "lyndon_basis", "hall_basis", "hall_level"]
 
 
 # --------------------------------------------------------------------------- validation
@@ -54,21 +57,6 @@ def _check_generators(generators: object) -> list[str]:
     if duplicates:
         raise InvalidInputError(f"`generators` must be distinct; remove the repeated names {duplicates}")
     return names
-
-
-# --------------------------------------------------------------------------- helpers
-
-
-def _mobius(n: int) -> int:
-    result, p = 1, 2
-    while p * p <= n:
-        if n % p == 0:
-            n //= p
-            if n % p == 0:
-                return 0
-            result = -result
-        p += 1
-    return -result if n > 1 else result
 
 
 # --------------------------------------------------------------------------- public API
@@ -102,8 +90,7 @@ def witt_dimension(m: int, k: int) -> int:
     """
     m = positive_int(m, "m")
     k = positive_int(k, "k")
-    total = sum(_mobius(d) * m ** (k // d) for d in range(1, k + 1) if k % d == 0)
-    return total // k
+    return witt_count(m, k)
 
 
 def _lyndon_words(m: int, n: int) -> Iterator[tuple[int, ...]]:
@@ -141,24 +128,75 @@ def _lyndon_trees(names: list[str], depth: int) -> list[_Tree]:
     return [bracket(w) for w in words]
 
 
-def _hall_trees(names: list[str], depth: int) -> list[_Tree]:
-    basis: list[_Tree] = list(names)
-    index = {t: i for i, t in enumerate(basis)}  # position = the Hall order
-    by_length: dict[int, list[_Tree]] = {1: list(names)}
-    for k in range(2, depth + 1):
-        new: list[_Tree] = []
-        for u in basis:  # all elements generated so far have length < k
-            for v in by_length.get(k - word_depth(u), ()):
-                if index[u] < index[v] and (isinstance(v, str) or index[v[0]] <= index[u]):
-                    new.append((u, v))
-        for t in new:
-            index[t] = len(basis)
-            basis.append(t)
-        by_length[k] = new
-    return basis
+class _HallLevels:
+    """The Hall basis over one alphabet, extended one length at a time (every length is built once)."""
+
+    def __init__(self, names: tuple[str, ...]) -> None:
+        self.basis: list[_Tree] = list(names)
+        self.index: dict[_Tree, int] = {t: i for i, t in enumerate(names)}  # position = the Hall order
+        self.length: dict[_Tree, int] = {t: 1 for t in names}
+        self.by_length: dict[int, list[_Tree]] = {1: list(names)}
+        self.text: dict[int, tuple[str, ...]] = {1: tuple(names)}
+
+    def level(self, depth: int) -> tuple[str, ...]:
+        """The Hall words of length ``depth``, formatted (built with the shorter ones first if need be)."""
+        for k in range(len(self.by_length) + 1, depth + 1):
+            new: list[_Tree] = []
+            for u in self.basis:  # all elements generated so far have length < k
+                for v in self.by_length.get(k - self.length[u], ()):
+                    if self.index[u] < self.index[v] and (isinstance(v, str) or self.index[v[0]] <= self.index[u]):
+                        new.append((u, v))
+            for t in new:
+                self.index[t] = len(self.basis)
+                self.length[t] = k
+                self.basis.append(t)
+            self.by_length[k] = new
+            self.text[k] = tuple(format_word(t) for t in new)
+        return self.text[depth]
 
 
-def lyndon_basis(generators: Sequence[str] | int, depth: int) -> list[str]:
+_HALL_LOCK = threading.Lock()
+_HALL: OrderedDict[tuple[str, ...], _HallLevels] = OrderedDict()
+_HALL_KEPT = 32  # alphabets whose Hall levels are kept
+
+
+def hall_level(names: tuple[str, ...], depth: int) -> tuple[str, ...]:
+    """The Hall words of length exactly ``depth`` over the checked alphabet ``names``, in Hall order.
+
+    Built incrementally and cached per alphabet: asking for depth ``k`` builds the lengths up to ``k``
+    that were not built yet, never more (the caller checks the budget, e.g. with :func:`hall_count`).
+
+    Parameters
+    ----------
+    names : tuple of str
+        Distinct generator names, in alphabet order.
+    depth : int
+        The length, ``>= 1``.
+
+    Returns
+    -------
+    tuple of str
+        ``witt_dimension(len(names), depth)`` words.
+    """
+    with _HALL_LOCK:
+        levels = _HALL.get(names)
+        if levels is None:
+            levels = _HALL[names] = _HallLevels(names)
+            if len(_HALL) > _HALL_KEPT:
+                _HALL.popitem(last=False)
+        else:
+            _HALL.move_to_end(names)
+        return levels.level(depth)
+
+
+def _check_words(names: list[str], depth: int, kind: str) -> None:
+    check("words", hall_count(len(names), depth), f"{kind} basis on {len(names)} generators up to length {depth}",
+          "lower the depth")
+
+
+def lyndon_basis(
+    generators: Sequence[str] | int, depth: int, *, budget: Budget | Mapping[str, float] | None = None
+) -> list[str]:
     """Lyndon basis of the free Lie algebra, up to bracket length ``depth``.
 
     Parameters
@@ -168,6 +206,8 @@ def lyndon_basis(generators: Sequence[str] | int, depth: int) -> list[str]:
         order of the alphabet. An int ``m >= 1`` means ``"X1", ..., "Xm"``.
     depth : int
         Largest bracket length, ``depth >= 1``.
+    budget : Budget or mapping, optional
+        Raises the ``words`` budget (default 20 000 words; see :func:`liecontrol.budget`).
 
     Returns
     -------
@@ -181,6 +221,8 @@ def lyndon_basis(generators: Sequence[str] | int, depth: int) -> list[str]:
     ------
     ValueError
         If ``generators`` or ``depth`` is invalid.
+    BudgetError
+        If the basis has more words than the ``words`` budget (counted by Witt's formula before any is built).
 
     Examples
     --------
@@ -189,10 +231,14 @@ def lyndon_basis(generators: Sequence[str] | int, depth: int) -> list[str]:
     """
     names = _check_generators(generators)
     depth = positive_int(depth, "depth")
-    return list(_formatted("lyndon", tuple(names), depth))
+    with using(budget):
+        _check_words(names, depth, "Lyndon")
+    return list(_lyndon_formatted(tuple(names), depth))
 
 
-def hall_basis(generators: Sequence[str] | int, depth: int) -> list[str]:
+def hall_basis(
+    generators: Sequence[str] | int, depth: int, *, budget: Budget | Mapping[str, float] | None = None
+) -> list[str]:
     """Philip Hall basis of the free Lie algebra, up to bracket length ``depth``.
 
     The right-nested convention of Lafferriere & Sussmann (1991): the letters come
@@ -208,6 +254,8 @@ def hall_basis(generators: Sequence[str] | int, depth: int) -> list[str]:
         order of the alphabet. An int ``m >= 1`` means ``"X1", ..., "Xm"``.
     depth : int
         Largest bracket length, ``depth >= 1``.
+    budget : Budget or mapping, optional
+        Raises the ``words`` budget (default 20 000 words; see :func:`liecontrol.budget`).
 
     Returns
     -------
@@ -218,6 +266,8 @@ def hall_basis(generators: Sequence[str] | int, depth: int) -> list[str]:
     ------
     ValueError
         If ``generators`` or ``depth`` is invalid.
+    BudgetError
+        If the basis has more words than the ``words`` budget (counted by Witt's formula before any is built).
 
     Examples
     --------
@@ -226,10 +276,11 @@ def hall_basis(generators: Sequence[str] | int, depth: int) -> list[str]:
     """
     names = _check_generators(generators)
     depth = positive_int(depth, "depth")
-    return list(_formatted("hall", tuple(names), depth))
+    with using(budget):
+        _check_words(names, depth, "Hall")
+    return [w for k in range(1, depth + 1) for w in hall_level(tuple(names), k)]
 
 
-@lru_cache(maxsize=256)
-def _formatted(kind: str, names: tuple[str, ...], depth: int) -> tuple[str, ...]:
-    trees = _hall_trees(list(names), depth) if kind == "hall" else _lyndon_trees(list(names), depth)
-    return tuple(format_word(t) for t in trees)
+@lru_cache(maxsize=64)
+def _lyndon_formatted(names: tuple[str, ...], depth: int) -> tuple[str, ...]:
+    return tuple(format_word(t) for t in _lyndon_trees(list(names), depth))

@@ -4,6 +4,10 @@ One :class:`Evaluator` belongs to one model (a :class:`~liecontrol.DriftlessSyst
 and the copies that differ only in parameter defaults share it). It owns:
 
 - the bracket expressions (SX, by automatic differentiation, memoised per word),
+  built level by level within the ``instructions`` and ``words`` budgets
+  (:mod:`liecontrol._budget`: the growth of the expressions per level is
+  measured on the cheap levels, the others are estimated before they are built,
+  and a word set is measured exactly before it is compiled),
 - the canonical form of word lists,
 - the compiled functions ``(x, p) -> (values (n, K), validity (c, 1))`` of word
   sets (one ``cse`` per set), their native (C) versions, their CasADi maps over
@@ -31,9 +35,10 @@ from typing import Any, TypeVar
 import casadi as ca
 import numpy as np
 
+from ._budget import NUMBER_BYTES, build_in_stages, check
 from ._errors import InvalidInputError, ValidityError
 from ._threads import SYMBOLIC_LOCK, BufferedCall, casadi_name, map_function, map_threads
-from ._words import Tree, format_word, parse_word
+from ._words import Tree, format_word, parse_word, word_depth
 
 __all__ = ["Evaluator", "MAP_CACHE_SIZE", "METRIC_KEY"]
 
@@ -87,6 +92,8 @@ class Evaluator:
         self._metric_function: ca.Function | None = None
         self._single = threading.local()
         self._brackets: dict[Tree, ca.SX] = {}
+        self._sizes: dict[Tree, int] = {}  # SX nodes of the expressions built (the budget's measurements)
+        self._growth: dict[int, float] = {}  # largest growth of the expressions measured per level
         self._functions: dict[tuple[str, ...], ca.Function] = {}
         self._maps: OrderedDict[tuple[tuple[str, ...], int, int, bool], ca.Function] = OrderedDict()
         self._natives: dict[tuple[str, ...], ca.Function] = {}
@@ -121,6 +128,8 @@ class Evaluator:
         """Every cache this evaluator holds, by name (for inspection and tests of cache growth)."""
         return {
             "brackets": self._brackets,
+            "sizes": self._sizes,
+            "growth": self._growth,
             "functions": self._functions,
             "maps": self._maps,
             "natives": self._natives,
@@ -142,21 +151,73 @@ class Evaluator:
         Returns
         -------
         casadi.SX, shape (n, 1)
+
+        Raises
+        ------
+        BudgetError
+            If building it (with its sub-brackets) is estimated above the ``instructions`` budget.
         """
         memo = self._brackets
-        if tree in memo:
-            return memo[tree]
-        if isinstance(tree, str):
-            expr = self._fields[tree]
-        else:
-            a = self.expression(tree[0])
-            b = self.expression(tree[1])
-            x = self._state
+        if tree not in memo:
+            self.prepare((tree,))
+        return memo[tree]
+
+    def prepare(self, trees: tuple[Tree, ...], what: str | None = None) -> None:
+        """Build the expressions of ``trees`` and their sub-brackets, level by level within the budget.
+
+        The cheap levels are built first and measured (SX nodes per word, growth per level); the rest
+        are estimated from the growth measured and refused before they are built when the total is above
+        the ``instructions`` budget (see :func:`liecontrol._budget.build_in_stages`).
+
+        Parameters
+        ----------
+        trees : tuple of str or tuple
+            Parsed words over the field names.
+        what : str, optional
+            What asks for them, in error messages (default: the brackets of this system).
+
+        Raises
+        ------
+        BudgetError
+            Above the ``words`` or ``instructions`` budget; nothing past the probes is built then.
+        """
+        memo = self._brackets
+        pending: dict[int, list[Tree]] = {}
+        seen: set[Tree] = set()
+        stack = [t for t in trees if t not in memo]
+        while stack:  # the sub-brackets not built yet, by depth
+            t = stack.pop()
+            if t in seen or t in memo:
+                continue
+            seen.add(t)
+            if isinstance(t, str):
+                memo[t] = self._fields[t]
+                continue
+            pending.setdefault(word_depth(t), []).append(t)
+            stack.extend((t[0], t[1]))
+        if not pending:
+            return
+        for level in pending.values():
+            level.sort(key=format_word)  # a deterministic order of construction
+            for t in level:
+                for part in t:
+                    if part in memo and part not in self._sizes:
+                        self._sizes[part] = int(ca.n_nodes(memo[part]))
+        x = self._state
+
+        def build(t: Tree) -> ca.SX:
+            a, b = memo[t[0]], memo[t[1]]
             # common subexpressions are eliminated once, on the compiled set of words (cse at every level
             # gives the same graph at twice the build time)
-            expr = ca.jtimes(b, x, a) - ca.jtimes(a, x, b)
-        memo[tree] = expr
-        return expr
+            expr = memo[t] = ca.jtimes(b, x, a) - ca.jtimes(a, x, b)
+            return expr
+
+        deepest = max(pending)
+        build_in_stages(
+            pending, lambda t: t, self._sizes, self._growth, build,
+            what or f"brackets of {self._name!r} up to length {deepest} ({sum(map(len, pending.values()))} to build)",
+            "ask for shorter words (a lower depth)",
+        )
 
     def canonical(self, seq: tuple) -> tuple[str, ...]:
         """Canonical strings of the words ``seq`` (memoised; raises :class:`WordError` on a bad word).
@@ -195,8 +256,15 @@ class Evaluator:
         """
         cache = self._functions
         if key not in cache:
-            cols = [self.expression(parse_word(w)) for w in key]
-            values = ca.cse(ca.horzcat(*cols))
+            trees = tuple(parse_word(w) for w in key)
+            what = f"{len(key)} bracket word(s) of {self._name!r} up to length {max(map(word_depth, trees))}"
+            check("words", len(key), what, "ask for fewer words (a lower depth)")
+            self.prepare(trees, what)
+            cols = [self._brackets[t] for t in trees]
+            values = ca.horzcat(*cols)
+            # measured exactly before the expensive step (about 6 µs and 300 bytes per node)
+            check("instructions", ca.n_nodes(values), f"compiling {what}", "ask for fewer or shorter words")
+            values = ca.cse(values)
             checks = [ca.mmin(e) for e, _ in self._validity.values()]
             validity = ca.vertcat(*checks) if checks else ca.SX(0, 1)
             cache[key] = ca.Function(
@@ -396,6 +464,8 @@ class Evaluator:
         npts = pts.shape[0]
         k = len(key)
         n = self._state.numel()
+        check("bytes", 2 * NUMBER_BYTES * npts * n * k,
+              f"values of {k} bracket word(s) of {self._name!r} at {npts} point(s)", "evaluate fewer points at once")
         if npts == 1:
             values, validity = self.single(key, jit)(pts[0], pmat[:, 0])
             values = values.reshape(1, n, k, order="F")

@@ -8,11 +8,17 @@ base point and base parameter values. :func:`parse_grid` checks the ``over``,
 the parameter values of every grid point, in C order. :func:`evaluate_masked`
 evaluates brackets at many grid points at once, flagging the points outside
 the model's validity instead of raising.
+
+Grids are bounded by the ``bytes`` budget (:mod:`liecontrol._budget`): the
+number of points times the bytes each takes (its state, parameters and mesh,
+and the caller's results) is estimated before anything is allocated, so that
+three axes of 3000 values (2.7e10 points, some 2 TB) are refused at once.
 """
 
 from __future__ import annotations
 
 import inspect
+import math
 from collections import OrderedDict
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
@@ -20,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from ._budget import NUMBER_BYTES, check, grid_bytes
 from ._errors import InvalidInputError, ParameterError
 from ._system import DriftlessSystem
 from ._threads import SYMBOLIC_LOCK
@@ -119,6 +126,10 @@ def parse_grid(
     *,
     max_axes: int = MAX_AXES,
     stroke: Callable[..., Any] | None = None,
+    result_bytes: int = 0,
+    chunk_size: int = 0,
+    chunk_bytes: int = 0,
+    what: str = "grid",
 ) -> Grid:
     """Check ``over``, ``at`` and ``params`` and build the grid (see :func:`~liecontrol.sweep`).
 
@@ -137,6 +148,14 @@ def parse_grid(
         Most axes allowed.
     stroke : callable, optional
         A stroke builder: its keywords are valid axes too (kind ``"stroke"``).
+    result_bytes : int, default 0
+        Bytes the caller allocates per grid point (its results, all copies).
+    chunk_size : int, default 0
+        Points the caller works on at once (a chunk of a sweep).
+    chunk_bytes : int, default 0
+        Bytes of the caller's working arrays per point of a chunk.
+    what : str, default "grid"
+        What the grid is for, in the message of a :class:`BudgetError`.
 
     Returns
     -------
@@ -151,6 +170,10 @@ def parse_grid(
     ParameterError
         For a parameter given both in ``params`` and ``over``, or a
         non-scalar parameter value.
+    BudgetError
+        When the grid's points times the bytes per point (the grid's own and
+        ``result_bytes``), plus the working arrays of one chunk, are above the
+        ``bytes`` budget; checked before the grid is built.
     """
     if not isinstance(over, Mapping):
         raise InvalidInputError(
@@ -197,7 +220,11 @@ def parse_grid(
     base_params = {nm: float(v) for nm, v in zip(system.param_names, pcol[:, 0])}
 
     shape = tuple(v.size for v in axes.values())
-    npts = int(np.prod(shape))
+    npts = math.prod(shape)
+    per_point = grid_bytes(system.dimension, len(system.param_names), len(axes), result_bytes)
+    check("bytes", npts * per_point + min(npts, chunk_size) * chunk_bytes,
+          f"{what} of {' × '.join(map(str, shape))} = {npts} points ({per_point} bytes a point)",
+          "use fewer points")
     mesh = np.meshgrid(*axes.values(), indexing="ij")
     points = np.repeat(base[None, :], npts, axis=0)
     pmat = np.repeat(pcol, npts, axis=1)
@@ -281,6 +308,8 @@ def evaluate_masked(
         True where the point satisfies the validity conditions and every value is finite.
     """
     npts, n, k = pts.shape[0], system.dimension, len(key)
+    check("bytes", 2 * NUMBER_BYTES * npts * n * k, f"values of {k} bracket word(s) of {system.name!r} at {npts} points",
+          "use fewer points (or a smaller chunk_size)")
     with SYMBOLIC_LOCK:  # building functions is symbolic work; evaluating them is not
         fn = system.evaluator.compiled(key, jit) if npts == 1 else system.evaluator.mapped(key, npts, jit)
     values, validity = fn(pts.T, pmat)

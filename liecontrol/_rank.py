@@ -4,19 +4,20 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from ._bases import hall_basis
+from ._bases import hall_level
+from ._budget import Budget, check, explained, rank_bytes, using, witt_count
 from ._checks import check_system, positive_int, unit_interval
 from ._errors import InvalidInputError
 from ._system import DriftlessSystem
 from ._words import parse_word, word_depth
 
-__all__ = ["RankReport", "rank_test", "DEFAULT_TOL", "CLOSE_FACTOR"]
+__all__ = ["RankReport", "rank_test", "rank_plan", "pivot", "DEFAULT_TOL", "CLOSE_FACTOR"]
 
 DEFAULT_TOL = 1e-8
 """Default relative tolerance of the numeric rank (see :func:`rank_test`)."""
@@ -275,11 +276,15 @@ def rank_test(
     tol: float | None = None,
     exact: bool = False,
     jit: bool = False,
+    budget: Budget | Mapping[str, float] | None = None,
 ) -> RankReport:
     """Chow–Rashevskii rank test of ``system`` at one point.
 
     Evaluates the Hall basis of the fields' free Lie algebra depth by depth,
-    and keeps a basis of the span, lowest depth first.
+    and keeps a basis of the span, lowest depth first. Without ``depth``, the
+    words of a depth are enumerated, built and evaluated only when the rank
+    is still short after the depths below (the budgets apply to the depth
+    reached, not to ``max_depth``).
 
     Parameters
     ----------
@@ -307,10 +312,24 @@ def rank_test(
         ``~/.cache/liecontrol``). About 3x faster per point for the Purcell
         swimmer's depth-4 brackets after a one-time compilation of a few
         seconds. Without a compiler it keeps CasADi's virtual machine.
+    budget : Budget or mapping, optional
+        Raises the budgets of this call (default 20 000 words, 1e7 SX
+        instructions, 1 GiB; see :func:`liecontrol.budget`), e.g.
+        ``budget={"instructions": 5e7}``.
 
     Returns
     -------
     RankReport
+
+    Raises
+    ------
+    BudgetError
+        When the words, the SX instructions of their brackets (estimated
+        from the growth measured on the lower depths) or the arrays (the
+        ``n × n`` matrices of the missing directions) of the depth to be
+        evaluated are above the budget; nothing beyond the cheap lower
+        depths is built then. ``purcell-wall`` at ``depth=7`` (about 3e7
+        instructions) or any system at ``depth=100`` are refused.
 
     Notes
     -----
@@ -354,17 +373,29 @@ def rank_test(
         raise InvalidInputError(f"`exact` must be True or False, got {exact!r}")
     if not isinstance(jit, (bool, np.bool_)):
         raise InvalidInputError(f"`jit` must be True or False, got {jit!r}")
-    report = _numeric_rank_test(system, point, param_values, top, adaptive, tol, bool(jit))
-    if exact:
-        report = _exact_rank_test(system, report, point, param_values, top, adaptive, tol)
+    with using(budget):
+        report = _numeric_rank_test(system, point, param_values, top, adaptive, tol, bool(jit))
+        if exact:
+            report = _exact_rank_test(system, report, point, param_values, top, adaptive, tol)
     return report
 
 
-def _hall_by_depth(system: DriftlessSystem, top: int) -> dict[int, list[str]]:
-    by_depth: dict[int, list[str]] = {}
-    for w in hall_basis(list(system.field_names), top):
-        by_depth.setdefault(word_depth(parse_word(w)), []).append(w)
-    return by_depth
+class _ByDepth(Mapping):
+    """The words of each depth 1 … ``top`` of a plan as a mapping, enumerated on first access."""
+
+    def __init__(self, plan: "_Plan") -> None:
+        self._plan = plan
+
+    def __getitem__(self, k: int) -> list[str]:
+        if not isinstance(k, int) or not 1 <= k <= self._plan.top:
+            raise KeyError(k)
+        return list(self._plan.level(k))
+
+    def __iter__(self) -> Iterator[int]:
+        return iter(range(1, self._plan.top + 1))
+
+    def __len__(self) -> int:
+        return self._plan.top
 
 
 def _missing(basis_values: np.ndarray, n: int) -> np.ndarray:
@@ -393,7 +424,7 @@ def _exact_rank_test(
     from . import symbolic
 
     numeric_note = f" (the numeric decision was close: {report.close_reason})" if report.close else ""
-    by_depth = _hall_by_depth(system, top)
+    by_depth = _ByDepth(rank_plan(system, top))
     decision = symbolic.exact_ranks(system, point, param_values, by_depth, top, adaptive, report.spanning)
     if decision is not None:
         if decision.depth != report.depth:
@@ -429,28 +460,98 @@ def _exact_rank_test(
     return dataclasses.replace(report, decision="uncertified", certificate=decision.certificate)
 
 
-@dataclass(frozen=True)
-class _Plan:
-    """The Hall words of a rank test up to ``top``, grouped for few compiled calls (cached per system)."""
+class _Lazy(Sequence):
+    """A read-only sequence of ``length`` items, each computed by ``get(i)`` on first access."""
 
-    levels: tuple[tuple[str, ...], ...]  # canonical words of depth 1..top
-    first: int  # the lowest depth at which rank n is possible (cumulative count >= n), capped at top
-    cumulative: tuple[tuple[str, ...], ...]  # words of depth <= k, k = 1..top
-    bounds: tuple[int, ...]  # cumulative[k-1] = words[: bounds[k]]
+    def __init__(self, length: int, get: Callable[[int], Any]) -> None:
+        self._length = length
+        self._get = get
+
+    def __len__(self) -> int:
+        return self._length
+
+    def __getitem__(self, i: Any) -> Any:
+        if isinstance(i, slice):
+            return [self._get(j) for j in range(*i.indices(self._length))]
+        i = int(i) + (self._length if i < 0 else 0)
+        if not 0 <= i < self._length:
+            raise IndexError(i)
+        return self._get(i)
+
+
+class _Plan:
+    """The Hall words of a rank test up to ``top``, by depth, enumerated on first use (cached per system).
+
+    ``levels[k-1]`` are the canonical words of depth ``k``, ``cumulative[k-1]`` those of depth ≤ ``k``,
+    ``bounds[k]`` their number (Witt's formula: nothing is enumerated to count them), ``first`` the lowest
+    depth at which rank ``n`` is possible (``bounds[k] >= n``), capped at ``top``. A depth's words are
+    enumerated when one of these is read at that depth, within the ``words`` budget.
+    """
+
+    def __init__(self, system: DriftlessSystem, top: int) -> None:
+        self.top = top
+        self._names = tuple(system.field_names)
+        self._name = system.name
+        self._m = system.n_inputs
+        self._counts = [0]  # _counts[k]: Hall words of depth <= k
+        self._levels: dict[int, tuple[str, ...]] = {}
+        self._through: dict[int, tuple[str, ...]] = {}
+        self.levels = _Lazy(top, lambda i: self.level(i + 1))
+        self.cumulative = _Lazy(top, lambda i: self.through(i + 1))
+        self.bounds = _Lazy(top + 1, self.count)
+        n = system.dimension
+        if self._m == 1:
+            self.first = 1 if n <= 1 else top
+        else:
+            k = 1
+            while k < top and self.count(k) < n:
+                k += 1
+            self.first = k
+
+    def count(self, k: int) -> int:
+        """Number of Hall words of depth ``≤ k`` (Witt's formula)."""
+        while len(self._counts) <= k:
+            self._counts.append(self._counts[-1] + witt_count(self._m, len(self._counts)))
+        return self._counts[k]
+
+    def level(self, k: int) -> tuple[str, ...]:
+        """The canonical Hall words of depth ``k`` (enumerated on first use, within the ``words`` budget)."""
+        words = self._levels.get(k)
+        if words is None:
+            check("words", self.count(k), f"rank test of {self._name!r} through depth {k}",
+                  "lower the depth (or max_depth)")
+            words = self._levels[k] = hall_level(self._names, k)
+        return words
+
+    def through(self, k: int) -> tuple[str, ...]:
+        """The canonical Hall words of depth ``≤ k``."""
+        words = self._through.get(k)
+        if words is None:
+            check("words", self.count(k), f"rank test of {self._name!r} through depth {k}",
+                  "lower the depth (or max_depth)")
+            words = self._through[k] = tuple(w for j in range(1, k + 1) for w in self.level(j))
+        return words
 
 
 def rank_plan(system: DriftlessSystem, top: int) -> _Plan:
+    """The words of a rank test up to depth ``top`` (a :class:`_Plan`, cached per system; words enumerated lazily).
+
+    Parameters
+    ----------
+    system : DriftlessSystem
+        The system.
+    top : int
+        The largest depth.
+
+    Returns
+    -------
+    _Plan
+        ``levels``, ``cumulative``, ``bounds`` (lazy sequences) and ``first``.
+    """
     plans = system.evaluator.memo("rank_plans", dict)
     plan = plans.get(top)
     if plan is None:
-        by_depth = _hall_by_depth(system, top)
-        levels = tuple(system.canonical_words(by_depth[k])[0] if by_depth.get(k) else () for k in range(1, top + 1))
-        bounds = [0]
-        for lv in levels:
-            bounds.append(bounds[-1] + len(lv))
-        cumulative = tuple(tuple(w for lv in levels[:k] for w in lv) for k in range(1, top + 1))
-        first = next((k for k in range(1, top + 1) if bounds[k] >= system.dimension), top)
-        plan = plans[top] = _Plan(levels, first, cumulative, tuple(bounds))
+        plan = plans[top] = _Plan(system, top)
     return plan
 
 
@@ -476,8 +577,13 @@ def _numeric_rank_test(
     pmat = np.array([param_values[k] for k in system.param_names], dtype=float).reshape(-1, 1)
 
     first = top if not adaptive else plan.first
-    block = plan.cumulative[first - 1]
-    all_values = system.evaluator.values(block, pts, pmat, jit)[0].T if block else np.zeros((0, n))  # (K, n)
+    what = f"rank test of {system.name!r} through depth {first}"
+    check("words", plan.count(first), what, "lower the depth (or max_depth)")
+    # the missing directions take n × n numbers when the words cannot reach rank n
+    check("bytes", rank_bytes(n, plan.count(first), min(n, plan.count(top))), what, "lower the dimension")
+    with explained(what):
+        block = plan.cumulative[first - 1]
+        all_values = system.evaluator.values(block, pts, pmat, jit)[0].T if block else np.zeros((0, n))  # (K, n)
 
     cols: list[list[float]] = []  # orthonormal basis of the span, as columns
     spanning: list[str] = []
@@ -495,7 +601,9 @@ def _numeric_rank_test(
             if k <= first:
                 vals = all_values[plan.bounds[k - 1]: plan.bounds[k]]
             else:
-                vals = system.evaluator.values(level, pts, pmat, jit)[0].T
+                with explained(f"rank test of {system.name!r}: rank {len(cols)} < {n} through depth {k - 1}, "
+                               f"and depth {k}"):
+                    vals = system.evaluator.values(level, pts, pmat, jit)[0].T
             chunks.append(vals)
             rows = vals.tolist()
             norms = _norms(rows)
@@ -507,6 +615,9 @@ def _numeric_rank_test(
         growth.append(len(cols))
         if adaptive and len(cols) == n:
             break
+        if adaptive and k < top:  # the next depth's words are counted before they are enumerated
+            check("words", plan.count(k + 1), f"rank test of {system.name!r}: rank {len(cols)} < {n} through "
+                  f"depth {k}, and depth {k + 1}", "lower max_depth")
     basis = np.array(cols, dtype=float).T.reshape(n, len(cols))
 
     words = plan.cumulative[reached - 1]
@@ -522,6 +633,9 @@ def _numeric_rank_test(
     sv_span = (np.linalg.svd(normalised[[position[w] for w in spanning]].T, compute_uv=False)
                if spanning else np.zeros(0))
     rank = len(spanning)
+    if rank < n:
+        check("bytes", rank_bytes(n, len(words), rank),
+              f"directions missed by the rank test of {system.name!r} ({n - rank} of {n})", "lower the dimension")
     missing = _missing(basis.T, n) if rank < n else np.zeros((0, n))
 
     reasons = []

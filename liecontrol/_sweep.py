@@ -10,6 +10,12 @@ test of a chunk in :mod:`liecontrol._sweep_rank`, the strokes of a chunk in
 :mod:`liecontrol._sweep_strokes`, the picklable tasks and the executors that
 run them in :mod:`liecontrol._sweep_tasks`, the result and its exports in
 :mod:`liecontrol._sweep_result`, its figures in :mod:`liecontrol.report`.
+
+A sweep is bounded by the budgets of :mod:`liecontrol._budget`: the grid's
+points times the bytes of each (the grid's own and the result arrays, see
+:func:`result_bytes`) plus one chunk's working arrays are estimated before the
+grid is built; the words and their brackets are bounded in every chunk, which
+runs within the budget of the call whichever executor runs it.
 """
 
 from __future__ import annotations
@@ -20,10 +26,12 @@ from typing import Any
 
 import numpy as np
 
+from ._budget import NUMBER_BYTES, Budget, check, current, explained, hall_count, using
+from ._budget import budget as budget_block
 from ._checks import check_bool, check_system, positive_int, unit_interval
 from ._errors import InvalidInputError
 from ._grid import Grid, parse_grid
-from ._rank import DEFAULT_TOL
+from ._rank import DEFAULT_TOL, rank_plan
 from ._stroke import Stroke
 from ._sweep_rank import RANK_ARRAYS, rank_chunk
 from ._sweep_result import SweepResult
@@ -31,10 +39,46 @@ from ._sweep_strokes import STROKE_ATOL, STROKE_RTOL, stroke_chunk, strokes_for_
 from ._sweep_tasks import SweepTask, check_executor, check_progress, chunks, execute
 from ._system import DriftlessSystem
 
-__all__ = ["sweep", "DEFAULT_CHUNK_SIZE"]
+__all__ = ["sweep", "DEFAULT_CHUNK_SIZE", "result_bytes", "STROKE_BYTES"]
 
 DEFAULT_CHUNK_SIZE = 500
 """Grid points per task when ``chunk_size`` is not given."""
+
+STROKE_BYTES = 1000
+"""Memory of one stroke built per grid point (an axis that is a keyword of a stroke builder)."""
+
+
+def result_bytes(kind: str, n: int, depth: int, stroke_axis: bool = False) -> int:
+    """Bytes of a sweep's results at one grid point, all copies (the chunks', the merged and the reshaped arrays).
+
+    Parameters
+    ----------
+    kind : str
+        ``"rank"`` or ``"stroke"``.
+    n : int
+        States of the system.
+    depth : int
+        The largest depth of a rank sweep (the growth vectors).
+    stroke_axis : bool, default False
+        An axis is a keyword of the stroke builder (one stroke per point).
+
+    Returns
+    -------
+    int
+        Rank sweeps: eight arrays of 1 or 8 bytes and the growth vector (``8·depth``), twice, and the
+        growth again; stroke sweeps: the displacements and final states (``16·n``), the validity and the
+        stroke index.
+    """
+    if kind == "rank":
+        return 2 * (4 * NUMBER_BYTES + 3 + NUMBER_BYTES * depth) + NUMBER_BYTES * depth
+    return 2 * (2 * NUMBER_BYTES * n + 1) + NUMBER_BYTES + (STROKE_BYTES if stroke_axis else 0)
+
+
+def _within(system: DriftlessSystem, points: np.ndarray, pmat: np.ndarray, *, work: Callable[..., Any],
+            limits: Budget, **options: Any) -> dict[str, np.ndarray]:
+    """``work(system, points, pmat, **options)`` within the sweep's budget (module-level: tasks pickle it by name)."""
+    with budget_block(limits):
+        return work(system, points, pmat, **options)
 
 
 def sweep(
@@ -51,6 +95,7 @@ def sweep(
     chunk_size: int | None = None,
     progress: bool | None = None,
     jit: bool = False,
+    budget: Budget | Mapping[str, float] | None = None,
 ) -> SweepResult:
     """Rank tests or stroke displacements at every point of a grid.
 
@@ -98,6 +143,10 @@ def sweep(
         Natively compiled brackets or right-hand side (see :func:`rank_test`
         and :func:`simulate`); the results agree with the virtual machine's
         to rounding.
+    budget : Budget or mapping, optional
+        Raises the budgets of this call and of its chunks (default 1 GiB of
+        arrays, 20 000 words, 1e7 SX instructions; see :func:`liecontrol.budget`),
+        e.g. ``budget={"bytes": 8e9}``.
 
     Returns
     -------
@@ -139,43 +188,69 @@ def sweep(
     Dask runs evaluate the same functions.
     """
     check_system(system)
+    with using(budget), explained(f"sweep of {system.name!r}"):
+        return _sweep(system, over, at, params, stroke, depth, max_depth, tol, executor, chunk_size, progress, jit)
+
+
+def _sweep(
+    system: DriftlessSystem, over: Mapping[str, Any], at: Any, params: Mapping[str, float] | None,
+    stroke: Stroke | Callable[..., Stroke] | None, depth: int | None, max_depth: int, tol: float | None,
+    executor: Executor | str | None, chunk_size: int | None, progress: bool | None, jit: bool,
+) -> SweepResult:
+    """:func:`sweep` within its budget."""
     if stroke is not None and not isinstance(stroke, Stroke) and not callable(stroke):
         raise InvalidInputError(
             f"`stroke` must be a Stroke or a callable stroke(**keywords) -> Stroke, got {type(stroke).__name__}"
         )
     jit = check_bool(jit, "jit")
     builder = stroke if stroke is not None and not isinstance(stroke, Stroke) else None
-    grid = parse_grid(system, over, at, params, stroke=builder)
     runner = check_executor(executor)  # None: this process; batches run on CasADi threads (_threads.map_threads)
     size = DEFAULT_CHUNK_SIZE if chunk_size is None else positive_int(chunk_size, "chunk_size")
     check_progress(progress)
-
-    system.evaluator.structure()  # serialise once, in this thread, before tasks are pickled or run elsewhere
-    attrs: dict[str, Any] = {"chunk_size": size}
-    slices = chunks(grid.size, size)
+    n = system.dimension
     if stroke is None:
         tol_v = DEFAULT_TOL if tol is None else unit_interval(tol, "tol", " (a relative tolerance, e.g. 1e-8)")
         if depth is not None:
             top, adaptive = positive_int(depth, "depth"), False
         else:
             top, adaptive = positive_int(max_depth, "max_depth"), True
-        attrs.update(tol=tol_v, depth=depth, max_depth=top if adaptive else None)
-        options = {"top": top, "adaptive": adaptive, "tol": tol_v, "jit": jit}
-        tasks = [SweepTask(rank_chunk, system, grid.points[s], grid.pmat[:, s], options) for s in slices]
+        # one chunk's working arrays: the bases (2 n × n a point) and the values of the words evaluated at once
+        reach = top if not adaptive else rank_plan(system, top).first  # the depth every point evaluates
+        words = hall_count(system.n_inputs, reach)
+        check("words", words, f"rank map of {system.name!r} through depth {reach}", "lower the depth")
+        grid = parse_grid(system, over, at, params, stroke=builder, result_bytes=result_bytes("rank", n, top),
+                          chunk_size=size, chunk_bytes=int(min(NUMBER_BYTES * (2 * n * n + 5 * words * n), 2**62)),
+                          what="rank map")
     else:
         if depth is not None or tol is not None:
             raise InvalidInputError(
                 "`depth` and `tol` set the rank test; they cannot be combined with `stroke` (a stroke sweep "
                 "simulates the stroke)"
             )
+        keyword_axis = builder is not None and any(
+            name not in system.state_names and name not in system.param_names for name in over
+        ) if isinstance(over, Mapping) else False
+        grid = parse_grid(system, over, at, params, stroke=builder,
+                          result_bytes=result_bytes("stroke", n, 0, keyword_axis), what="stroke sweep")
+
+    system.evaluator.structure()  # serialise once, in this thread, before tasks are pickled or run elsewhere
+    attrs: dict[str, Any] = {"chunk_size": size}
+    slices = chunks(grid.size, size)
+    limits = current()
+    if stroke is None:
+        attrs.update(tol=tol_v, depth=depth, max_depth=top if adaptive else None)
+        options = {"work": rank_chunk, "limits": limits, "top": top, "adaptive": adaptive, "tol": tol_v, "jit": jit}
+        tasks = [SweepTask(_within, system, grid.points[s], grid.pmat[:, s], options) for s in slices]
+    else:
         strokes, index, label = strokes_for_grid(system, stroke, grid)
         attrs.update(stroke=label, rtol=STROKE_RTOL, atol=STROKE_ATOL)
         tasks = []
         for s in slices:
             local = index[s]
             used, inverse = np.unique(local, return_inverse=True)
-            options = {"strokes": tuple(strokes[i] for i in used), "index": inverse.astype(np.int64), "jit": jit}
-            tasks.append(SweepTask(stroke_chunk, system, grid.points[s], grid.pmat[:, s], options))
+            options = {"work": stroke_chunk, "limits": limits, "strokes": tuple(strokes[i] for i in used),
+                       "index": inverse.astype(np.int64), "jit": jit}
+            tasks.append(SweepTask(_within, system, grid.points[s], grid.pmat[:, s], options))
 
     results = execute(tasks, runner, progress, f"sweep {system.name}")
     merged = {k: np.concatenate([r[k] for r in results], axis=0) for k in results[0]}

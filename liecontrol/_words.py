@@ -4,7 +4,9 @@ A *word* names an iterated Lie bracket of the fields of a system. It is written
 either as a string, ``"[f,[f,g]]"`` (white space is ignored), or as nested
 2-tuples, ``("f", ("f", "g"))``; a bare name ``"f"`` is the field itself.
 Internally a word is its canonical tree: a field name (``str``) or a 2-tuple of
-trees.
+trees. A word has at most :data:`~liecontrol._budget.MAX_LETTERS` (200) letters;
+a longer one is a :class:`~liecontrol.WordError` (its brackets would be far
+beyond any budget of work for all but polynomial fields).
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ from collections.abc import Iterable
 from functools import lru_cache
 from typing import Union
 
+from ._budget import MAX_LETTERS
 from ._errors import WordError
 
 __all__ = ["Word", "Tree", "parse_word", "format_word", "word_depth", "word_letters"]
@@ -43,6 +46,9 @@ def _parse_string(text: str) -> Tree:
         pos = m.end()
     if not tokens:
         raise WordError("malformed word '': a word needs at least one field name, e.g. 'f' or '[f,g]'")
+    letters = sum(1 for tok in tokens if tok not in "[],")
+    if letters > MAX_LETTERS:
+        raise WordError(_too_long(letters))
 
     index = 0
 
@@ -97,12 +103,15 @@ def parse_word(word: Word, names: Iterable[str] | None = None) -> Tree:
     Raises
     ------
     WordError
-        If the word is malformed or names an unknown field.
+        If the word is malformed, has more than 200 letters, or names an unknown field.
     """
     if isinstance(word, str):
         tree = _parse_string(word)
     elif isinstance(word, tuple):
-        tree = _tree_from_tuple(word, word)
+        tree = _tree_from_tuple(word, word, 0)
+        letters = word_depth(tree)
+        if letters > MAX_LETTERS:
+            raise WordError(_too_long(letters))
     else:
         raise WordError(
             f"a word must be a string like '[f,[f,g]]' or nested 2-tuples like ('f', ('f', 'g')), "
@@ -119,7 +128,14 @@ def parse_word(word: Word, names: Iterable[str] | None = None) -> Tree:
     return tree
 
 
-def _tree_from_tuple(item: object, whole: object) -> Tree:
+def _too_long(letters: int | str) -> str:
+    return (f"a word has at most {MAX_LETTERS} letters, got {letters}; its bracket would be far beyond any "
+            "budget of work (ask for a shorter word)")
+
+
+def _tree_from_tuple(item: object, whole: object, level: int) -> Tree:
+    if level > MAX_LETTERS:
+        raise WordError(_too_long(f"more than {MAX_LETTERS}"))
     if isinstance(item, str):
         if len(item.strip()) == 0:
             raise WordError(f"malformed word {whole!r}: empty field name")
@@ -133,7 +149,7 @@ def _tree_from_tuple(item: object, whole: object) -> Tree:
             raise WordError(
                 f"malformed word {whole!r}: a bracket is a pair (left, right), got a tuple of length {len(item)}"
             )
-        return (_tree_from_tuple(item[0], whole), _tree_from_tuple(item[1], whole))
+        return (_tree_from_tuple(item[0], whole, level + 1), _tree_from_tuple(item[1], whole, level + 1))
     raise WordError(f"malformed word {whole!r}: entries must be field names or pairs, got {type(item).__name__}")
 
 

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import casadi as ca
 
+from ._budget import CHAINED_BYTES_PER_STATE, check
 from ._checks import check_int
 from ._errors import ParameterError
 from ._registry import SystemPlugin
@@ -82,8 +83,19 @@ def chained(n: int = 4) -> DriftlessSystem:
     ----------
     n : int, default 4
         Number of states, ``n ≥ 2``. Growth vector ``(2, 3, …, n)`` everywhere.
+
+    Raises
+    ------
+    BudgetError
+        If the system (about 700 bytes a state, 3 s for 10⁵ states) is above
+        the ``bytes`` budget (1 GiB: about 1.5 million states; raise it with
+        ``with liecontrol.budget(bytes=...)``). Its rank test needs
+        ``n × n`` arrays and the Hall words up to depth ``n − 1``, which the
+        rank test's own budgets bound.
     """
     n = check_int(n, "n", 2, what="number of states of the chained form", integral_float=True, error=ParameterError)
+    check("bytes", n * CHAINED_BYTES_PER_STATE, f"chained form with {n} states", "use fewer states")
+    check("instructions", 2 * n, f"fields of the chained form with {n} states", "use fewer states")
     s = ca.SX.sym("s", n)
     g1 = ca.vertcat(1, 0, *[s[k - 1] for k in range(2, n)])
     g2 = ca.vertcat(0, 1, *([0] * (n - 2)))

@@ -228,3 +228,35 @@ def test_bad_generators(basis, generators, message):
 def test_bad_depth(basis, depth):
     with pytest.raises(ValueError, match="`depth` must be an integer >= 1"):
         basis(["a", "b"], depth)
+
+
+# --------------------------------------------------------------------------- large counts, levels and budgets
+
+
+def test_witt_dimension_of_large_lengths():
+    """Independent closed forms: a prime p gives (2^p − 2)/p (μ(1) = 1, μ(p) = −1); 64 = 2^6 gives (2^64 − 2^32)/64."""
+    assert witt_dimension(2, 10007) == (2**10007 - 2) // 10007
+    assert witt_dimension(2, 64) == (2**64 - 2**32) // 64
+    assert witt_dimension(3, 12) == (3**12 - 3**6 - 3**4 + 3**2) // 12  # μ(1), μ(2), μ(3), μ(6)
+
+
+def test_hall_levels_are_the_basis_by_length():
+    from liecontrol._bases import hall_level
+
+    names = ("p", "q", "r")
+    basis = hall_basis(list(names), 5)
+    levels = [hall_level(names, k) for k in (3, 1, 5, 2, 4)]  # any order: built incrementally
+    assert [w for k in range(1, 6) for w in hall_level(names, k)] == basis
+    assert [len(lv) for lv in levels] == [witt_dimension(3, k) for k in (3, 1, 5, 2, 4)]
+
+
+@BASES
+def test_bases_are_bounded_by_the_words_budget(basis):
+    import liecontrol as lc
+
+    with pytest.raises(lc.BudgetError, match="words") as info:
+        basis(["a", "b"], 40)
+    assert info.value.estimate > 2**40 / 40 and info.value.budget == 20_000
+    assert len(basis(["a", "b"], 12, budget={"words": 747})) == 747
+    with pytest.raises(lc.BudgetError):
+        basis(["a", "b"], 12, budget={"words": 746})

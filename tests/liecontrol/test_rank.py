@@ -181,3 +181,39 @@ def test_jit_rank_test_equals_the_virtual_machine(tmp_path, monkeypatch):
 def test_jit_must_be_a_bool():
     with pytest.raises(lc.InvalidInputError, match="`jit` must be True or False"):
         lc.rank_test(lc.load_system("unicycle"), jit="yes")
+
+
+# --------------------------------------------------------------------------- budgets: pay for the depth reached
+
+
+def test_adaptive_depth_pays_only_for_the_depth_reached():
+    """heisenberg has full rank at depth 2: max_depth 22 builds, enumerates and evaluates depth 2 only."""
+    h = lc.load_system("heisenberg")
+    # the words budget is a counter: depth 3 would need 5 words, depth 22 about 4e5
+    report = lc.rank_test(h, max_depth=22, budget={"words": 3})
+    assert report.depth == 2 and report.words == ("f", "g", "[f,g]") and report.growth_vector == (2, 3)
+    caches = h.evaluator.caches()
+    assert {lc.word_depth(t) for t in caches["brackets"]} == {1, 2}
+    assert all(max(lc.word_depth(lc.parse_word(w)) for w in key) <= 2 for key in caches["functions"])
+
+
+def test_adaptive_depth_beyond_the_budget_says_how_far_it_got():
+    """Martinet on y = 0 needs depth 3 (growth (2, 2, 3)); with 3 words it stops at depth 2, loudly."""
+    m = lc.load_system("martinet")
+    with pytest.raises(lc.BudgetError, match=r"rank 2 < 3 through depth 2, and depth 3") as info:
+        lc.rank_test(m, {"y": 0.0}, budget={"words": 3})
+    assert info.value.estimate == 5 and info.value.budget == 3
+    assert lc.rank_test(m, {"y": 0.0}, budget={"words": 5}).growth_vector == (2, 2, 3)
+
+
+def test_fixed_depth_counts_its_words_before_enumerating():
+    with pytest.raises(lc.BudgetError, match="through depth 22") as info:
+        lc.rank_test(lc.load_system("heisenberg"), depth=22)
+    assert info.value.estimate == 2 + 1 + 2 + 3 + 6 + 9 + 18 + 30 + 56 + 99 + 186 + 335 + 630 + 1161 + 2182 + 4080 \
+        + 7710 + 14532 + 27594 + 52377 + 99858 + 190557  # OEIS A001037, lengths 1..22
+
+
+def test_exact_rank_test_is_lazy_too():
+    h = lc.load_system("heisenberg")
+    report = lc.rank_test(h, max_depth=22, exact=True, budget={"words": 3})
+    assert report.decision == "exact" and report.growth_vector == (2, 3)

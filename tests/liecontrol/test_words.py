@@ -59,3 +59,25 @@ def test_malformed_tuples_and_types(bad):
 def test_unknown_names_are_listed():
     with pytest.raises(WordError, match=r"unknown field\(s\) q.*fields are: f, g"):
         parse_word("[f,[q,g]]", names=["f", "g"])
+
+
+def test_words_have_at_most_200_letters():
+    """A longer word is refused as such, never a RecursionError (nested strings or tuples alike)."""
+    from liecontrol._budget import MAX_LETTERS
+
+    def nested(k: int) -> str:
+        word = "g"
+        for _ in range(k - 1):
+            word = f"[f,{word}]"
+        return word
+
+    assert word_depth(parse_word(nested(MAX_LETTERS))) == MAX_LETTERS == 200
+    with pytest.raises(WordError, match="at most 200 letters, got 201"):
+        parse_word(nested(MAX_LETTERS + 1))
+    deep: object = "g"
+    for _ in range(5000):
+        deep = ("f", deep)
+    with pytest.raises(WordError, match="at most 200 letters"):
+        parse_word(deep)
+    with pytest.raises(WordError, match="at most 200 letters"):
+        parse_word("[f," * 3000 + "g" + "]" * 3000)
