@@ -132,6 +132,22 @@ class Budget:
     bytes : float, default 2**30
         Bytes of the numeric arrays one call allocates.
 
+    Notes
+    -----
+    ============== ================ ================================================================
+    budget         default          bounds, per call
+    ============== ================ ================================================================
+    words          20 000           bracket or series words enumerated, built or evaluated
+    instructions   1e7 SX nodes     expressions built by automatic differentiation, and any one
+                                    compiled set of words (about 6 µs and 300 bytes a node)
+    bytes          2**30 (1 GiB)    numeric arrays: grids and sweep results, n × n matrices, values
+    ============== ================ ================================================================
+
+    The effective budget is the ``budget=`` keyword of a call, else the innermost
+    :func:`liecontrol.budget` block, else ``$LIECONTROL_BUDGET`` (``words=…,instructions=…,bytes=…``),
+    else these defaults; ``inf`` lifts a budget. Above a budget, a :class:`~liecontrol.BudgetError`
+    names the estimate, the budget and these ways to raise it, before the expensive work.
+
     Examples
     --------
     >>> Budget().instructions
