@@ -54,17 +54,25 @@ Estimators, and what they were calibrated on
   and the ratio to the larger part): ``purcell-wall`` 2141, 6975, 19932, 56434, 130297, 336954 (mean),
   ratios 3.26, 2.86, 2.83, 2.89, 2.96; ``purcell-free`` ratios 2.01, 2.44, 2.73, 3.13; ``nlink-free``
   1.99, 2.44, 3.86; ``nlink-wall`` 3.26, 2.86; ``three-sphere`` 4.02, 2.92, 3.10, 3.17; ``heisenberg``
-  7, 5, 4, 4, … (ratios ≤ 1: polynomial fields); ``chained`` ≤ 1; ``unicycle`` ≤ 1.25. The Hall words of
-  ``purcell-wall`` through depth 6 are 3.4e6 nodes; compiling them took 20 s and 1.1 GB (about 6 µs and
-  300 bytes per node), and the estimate with probes is 5.4e6 — depth 7 is estimated at 3e7 and refused by
-  the default (it took over 60 s and 3.7 GB). The iterated Lie derivatives of ``purcell-wall`` grow by
-  2.14, 2.42, 2.65, 2.82 per letter (per word 2141, 4551, 11007, 29156, 82153 nodes); orders ≤ 5 are
-  2.4e6 nodes, compiled in 20.6 s; order 8 is estimated at about 4e8 and refused.
+  7, 5, 4, 4, … (ratios ≤ 1: polynomial fields); ``chained`` ≤ 1; ``unicycle`` ≤ 1.25. Estimated from
+  depths ≤ 4, the per-word sums of ``purcell-wall`` at depths 5 and 6 came out at 0.98 and 0.95 of the
+  measured ones, of ``three-sphere`` 1.03 and 0.99, of ``nlink-free`` at depth 5 0.77 (its growth rises);
+  the graph of a word set, shared subexpressions counted once, is 0.6–0.7 of the per-word sum, so the
+  estimate is nearly always an upper bound of what the exact check before compiling finds. The Hall
+  words of ``purcell-wall`` through depth 6 are 4.0e6 nodes word by word, 2.7e6 as one graph (estimate
+  3.9e6 with probes through depth 4); compiling them took 20 s and 1.1 GB (about 6 µs and 300 bytes a
+  node; 31 s on a loaded machine). Depth 7 is estimated at 1.45e7 (after 2.2e5 nodes of probes, 0.15 s)
+  and refused by the default; it took over 60 s and 3.7 GB. ``nlink-wall`` with 8 links at depth 3 (140
+  words) is 6.3e6 nodes word by word, 4.0e6 as one graph, compiled in 32 s: within the default. The
+  iterated Lie derivatives of ``purcell-wall`` grow by 2.14, 2.42, 2.65, 2.82 per letter (per word 2141,
+  4551, 11007, 29156, 82153 nodes); orders ≤ 5 are 2.4e6 nodes, compiled in 20.6 s; order 8 is estimated
+  at 3e8 and refused after 1.1e5 nodes of probes.
 - **Bytes** are shapes times 8 bytes times the copies made: a rank test keeps its word values three
   times and its pivoting as Python lists (32 bytes a number); the directions it misses take ``(n - r) × n``
-  numbers and their QR factorisation ``3 n (n + r)`` (input, factors). A sweep needs :func:`grid_bytes` per point (the
-  points, parameters and mesh of the grid, the result arrays twice) plus one chunk's working arrays; a
-  rank sweep of ``heisenberg`` over 10⁶ points peaked at 198 MB (estimate 214 bytes a point). The
+  numbers and their QR factorisation ``3 n (n + r)`` (input, factors). A sweep needs :func:`grid_bytes`
+  per point (the points, parameters and mesh of the grid, the result arrays twice) plus one chunk's
+  working arrays; a
+  rank sweep of ``heisenberg`` over 10⁶ points peaked at 198 MB (estimate 270 bytes a point, 270 MB). The
   chained form takes about 700 bytes a state (measured 680: 68 MB for 10⁵ states, built in 3 s).
 """
 

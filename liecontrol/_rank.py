@@ -328,7 +328,7 @@ def rank_test(
         from the growth measured on the lower depths) or the arrays (the
         ``n × n`` matrices of the missing directions) of the depth to be
         evaluated are above the budget; nothing beyond the cheap lower
-        depths is built then. ``purcell-wall`` at ``depth=7`` (about 3e7
+        depths is built then. ``purcell-wall`` at ``depth=7`` (about 1.5e7
         instructions) or any system at ``depth=100`` are refused.
 
     Notes
