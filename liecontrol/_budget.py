@@ -498,16 +498,12 @@ def build_in_stages(
     depths = sorted(d for d in pending if pending[d])
     spent = 0.0
     for i, depth in enumerate(depths):
-        estimates: dict[_K, float] = {}
-
-        def size(item: _K) -> float:
-            return sizes[item] if item in sizes else estimates[item]
-
+        estimates: dict[_K, float] = {}  # the items not built, from the sizes measured or estimated of their parts
         levels = []
         for d in depths[i:]:
             g = _growth_at(growth, d)
             for item in pending[d]:
-                estimates[item] = g * max(size(p) for p in parts(item))
+                estimates[item] = g * max(sizes[p] if p in sizes else estimates[p] for p in parts(item))
             levels.append(sum(estimates[item] for item in pending[d]))
         probe = spent + levels[0] <= PROBE_SHARE * limits.instructions
         if not probe and spent + sum(levels) > limits.instructions:

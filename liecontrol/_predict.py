@@ -238,10 +238,9 @@ def predict(
     point = pts[0]
     system.check_validity(point, params)
     pmat, _ = system.param_matrix(params)
-    with using(budget):
-        with explained(f"predict (order {order})"):
-            fn, words = lie_derivative_function(system, int(order))
-            _check_signature(system.n_inputs, order, f"signature of the stroke to order {order}")
+    with using(budget), explained(f"predict (order {order})"):
+        fn, words = lie_derivative_function(system, int(order))
+        _check_signature(system.n_inputs, order, f"signature of the stroke to order {order}")
     lie = np.asarray(fn(point, pmat[:, 0]))  # (n, W)
     if not np.all(np.isfinite(lie)):
         raise ValidityError(

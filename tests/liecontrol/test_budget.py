@@ -243,7 +243,7 @@ def _run(capsys, *argv):
     ],
 )
 def test_cli_refusals_exit_2_with_one_line(capsys, argv, match):
-    code, out, err = _run(capsys, *argv)
+    code, _, err = _run(capsys, *argv)
     assert code == 2, err
     assert err.startswith("liecontrol: error: ") and err.count("\n") == 1 and "Traceback" not in err
     assert match in err and "budget" in err and "LIECONTROL_BUDGET" in err
