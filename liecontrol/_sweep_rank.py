@@ -67,7 +67,7 @@ def rank_chunk(
     """
     npts, n = pts.shape
     plan = rank_plan(system, top)
-    levels = list(plan.levels)
+    levels = plan.levels  # lazy: a depth is built only when it is reached
     first = top if not adaptive else plan.first
     block: np.ndarray | None = None
     valid = np.ones(npts, bool)

@@ -23,6 +23,7 @@ import sys
 import warnings
 from collections.abc import Sequence
 
+from ._budget import budget_from_text
 from ._cli import info, maps, paper, strokes, systems
 from ._cli.common import DEFAULT_TIMEOUT_TEXT, NOT_CONVERGED, Parser, UsageError
 from ._errors import (ConvergenceError, ConvergenceWarning, InvalidInputError, LieControlError, SimplificationTimeout,
@@ -94,7 +95,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = parser.parse_args(argv)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            status = int(args.run(args) or 0)  # None, or a status (NOT_CONVERGED: a result missed its tolerance)
+            with budget_from_text(getattr(args, "budget", None)):
+                status = int(args.run(args) or 0)  # None, or a status (NOT_CONVERGED: a result missed its tolerance)
         return _report_warnings(caught, status)
     except (UsageError, InvalidInputError, SimplificationTimeout) as exc:
         if debug:

@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from .._errors import OptionalDependencyError
+from .._budget import NUMBER_BYTES, check
 from .._registry import load_system
 
 __all__ = [
@@ -115,6 +116,7 @@ def vary(items: Sequence[str] | None) -> dict[str, np.ndarray]:
         count = int(number(parts[2], f"--vary {key}")) if len(parts) == 3 else 21
         if count < 1:
             raise UsageError(f"--vary {key}: the number of points must be >= 1, got {count}")
+        check("bytes", count * NUMBER_BYTES, f"--vary {key}: {count} values", "use fewer points")
         if key in out:
             raise UsageError(f"--vary: {key!r} is given twice")
         out[key] = np.linspace(start, stop, count)
@@ -186,9 +188,13 @@ def jit_option(p: argparse.ArgumentParser) -> None:
 
 
 def flags(p: argparse.ArgumentParser) -> None:
-    """``--quiet`` and ``--debug`` also after the subcommand."""
+    """``--quiet`` and ``--debug`` also after the subcommand; ``--budget``."""
     p.add_argument("--quiet", action="store_true", default=argparse.SUPPRESS, help="no progress bars")
     p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="tracebacks of internal errors")
+    p.add_argument("--budget", action="append", metavar="NAME=VALUE",
+                   help="raise a budget of work: words, instructions (SX nodes) or bytes, e.g. instructions=5e7 "
+                        "(repeatable; inf: no limit; default $LIECONTROL_BUDGET, else words=2e4, instructions=1e7, "
+                        "bytes=2**30; see docs/limits.md)")
 
 
 def system_and_point(args: argparse.Namespace) -> tuple[Any, np.ndarray]:

@@ -87,8 +87,11 @@ def _run(
     disp = final - x_start
     size = float(np.linalg.norm(disp))
     preds = []
+    predicted = {}
+    for k in sorted(set(orders), reverse=True):  # the highest order first: a budget refuses it before any work
+        predicted[k] = np.asarray(predict(system, stroke, x_start, order=k, params=values), float)
     for k in orders:
-        pf = np.asarray(predict(system, stroke, x_start, order=k, params=values), float)
+        pf = predicted[k]
         err = pf - final
         en = float(np.linalg.norm(err))
         preds.append(_Prediction(k, pf, pf - x_start, err, en, en / size if size > 0 else None))
