@@ -44,6 +44,7 @@ MEMORY_BYTES = int(float(os.environ.get("LIECONTROL_FUZZ_MEMORY_GB", "3")) * 2**
 
 TRACEBACK = re.compile(r"Traceback \(most recent call last\)|^\s+File \"", re.M)
 ERROR_PREFIX = "liecontrol: error:"
+WARNING_PREFIX = "liecontrol: warning:"
 
 
 def _prewarm() -> None:
@@ -333,11 +334,21 @@ def _read(path: Path) -> str:
 
 
 def run_cli(argv: Sequence[str], *, cwd: Path | None = None, timeout: float | None = None) -> Outcome:
-    """``liecontrol.cli.main(argv)`` in an isolated child; :attr:`Outcome.value` is the exit status."""
+    """``liecontrol.cli.main(argv)`` in an isolated child; :attr:`Outcome.value` is the exit status.
+
+    A ``SystemExit`` (argparse's ``--help``) counts as the exit status it carries, as for the console script.
+    """
+    argv = list(argv)
+    return run_isolated(lambda: _main(argv), f"liecontrol {_shell(argv)}", cwd=cwd, timeout=timeout)
+
+
+def _main(argv: list[str]) -> Any:
     from liecontrol.cli import main
 
-    argv = list(argv)
-    return run_isolated(lambda: main(argv), f"liecontrol {_shell(argv)}", cwd=cwd, timeout=timeout)
+    try:
+        return main(argv)
+    except SystemExit as exc:
+        return 0 if exc.code is None else exc.code
 
 
 def _shell(argv: Sequence[str]) -> str:
@@ -347,7 +358,9 @@ def _shell(argv: Sequence[str]) -> str:
 
 
 def stderr_lines(text: str) -> list[str]:
-    return [ln for ln in text.splitlines() if ln.strip()]
+    """The non-blank lines of ``text``, split where a terminal breaks them (at newlines only: a message may
+    quote a name holding other characters that ``str.splitlines`` counts as line ends)."""
+    return [ln for ln in text.replace("\r\n", "\n").split("\n") if ln.strip()]
 
 
 class CaseFailure(AssertionError):
@@ -370,12 +383,13 @@ def cli_problem(out: Outcome, allowed: Sequence[int] = (0, 2, 3)) -> tuple[str, 
     """The first property of the command line that ``out`` breaks, as (cause, explanation), or None.
 
     Properties: the case finishes within its time and memory budget; ``main`` returns (never raises) an exit
-    status in ``allowed``; no traceback on stderr; status 2: nothing on stdout, exactly one stderr line, which
-    starts with ``liecontrol: error:``, and no file created; status 3: the result on stdout and exactly one
-    stderr line ``liecontrol: error: ...``.
+    status in ``allowed``; no traceback and no MemoryError on stderr.  Status 2: nothing on stdout, exactly one
+    stderr line, which starts with ``liecontrol: error:``, and no file created.  Status 3: the result printed
+    (stdout or the output file) and exactly one ``liecontrol: error:`` line on stderr, the last one; other lines
+    only the command's one-line ``liecontrol: warning:`` notes.  Status 0: no ``liecontrol: error:`` line.
     """
     if out.timed_out:
-        return "timeout", f"the case ran over its {CASE_TIMEOUT:g} s budget"
+        return "timeout", "the case ran over its time budget"
     if out.signal is not None:
         return f"signal {out.signal}", "the case died of a signal"
     if out.lost:
@@ -388,12 +402,13 @@ def cli_problem(out: Outcome, allowed: Sequence[int] = (0, 2, 3)) -> tuple[str, 
         return "MemoryError", "MemoryError reported"
     if status == 1:
         first = err[0] if err else ""
-        m = re.search(r"internal error: (\w+)", first)
+        m = re.search(r"(?:internal )?error: (\w+)", first)
         return f"exit 1 {m.group(1) if m else first[:60]}", "exit status 1 (a bug)"
     if status not in allowed:
         return f"exit {status}", f"exit status {status} not in {tuple(allowed)}"
     if TRACEBACK.search(out.stderr):
         return f"traceback with exit {status}", "a traceback on stderr"
+    errors = [ln for ln in err if ln.startswith(ERROR_PREFIX)]
     if status == 2:
         if out.stdout.strip():
             return "exit 2 with stdout", "exit status 2 but something on stdout"
@@ -404,11 +419,14 @@ def cli_problem(out: Outcome, allowed: Sequence[int] = (0, 2, 3)) -> tuple[str, 
         if out.created:
             return "exit 2 created files", f"files written on failure: {out.created}"
     if status == 3:
-        if len(err) != 1 or not err[0].startswith(ERROR_PREFIX):
-            return (f"exit 3 with {len(err)} stderr lines", f"exit status 3 needs exactly one stderr line starting "
-                    f"with {ERROR_PREFIX!r}, got {len(err)}")
+        others = [ln for ln in err[:-1] if not ln.startswith(WARNING_PREFIX)]
+        if len(errors) != 1 or not err[-1].startswith(ERROR_PREFIX) or others:
+            return (f"exit 3 with {len(errors)} error lines", f"exit status 3 needs exactly one stderr line "
+                    f"starting with {ERROR_PREFIX!r}, the last (before it only {WARNING_PREFIX!r} lines)")
         if not out.stdout.strip() and not out.created:
             return "exit 3 without a result", "exit status 3 but no result printed"
+    if status == 0 and errors:
+        return "exit 0 with an error line", f"exit status 0 but stderr has {ERROR_PREFIX!r} lines"
     return None
 
 
@@ -513,27 +531,36 @@ DOCUMENTED_ERRORS = _documented()
 
 
 def fuzz_settings(ci_examples: int, long_examples: int | None = None) -> Any:
-    """The hypothesis settings of one fuzz test, from the profile chosen by the environment.
+    """The hypothesis settings of one fuzz test, from the profile the environment chooses.
 
-    ``LIECONTROL_FUZZ=long``: ``long_examples`` (default ten times ``ci_examples``), random seeds, the
-    examples database. Otherwise (``CI=true`` or a local run): ``ci_examples``, derandomized (the same
-    examples on every run), no database, no deadline (the per-case budget is :data:`CASE_TIMEOUT`).
-    ``LIECONTROL_FUZZ_EXAMPLES=N`` scales both (N per test).
+    - ``CI=true``: ``ci_examples`` derandomized examples (the same on every run, reproducible locally), no
+      database, no shrinking (a failure is reported as generated, so that a failing run stays short: shrinking
+      examples that run into the per-case time budget can take hypothesis' own limit of five minutes).
+    - default (a local run): the same examples, shrunk to a minimal argv when they fail.
+    - ``LIECONTROL_FUZZ=long``: ``long_examples`` (default ten times ``ci_examples``) random examples, with
+      the example database (``.hypothesis/``) and shrinking.
+
+    ``LIECONTROL_FUZZ_EXAMPLES=N`` sets the number of examples of every test.  There is no deadline: the
+    per-case budget is :data:`CASE_TIMEOUT`.
     """
-    from hypothesis import HealthCheck, settings
+    from hypothesis import HealthCheck, Phase, settings
 
     long = os.environ.get("LIECONTROL_FUZZ", "").lower() == "long"
-    n = long_examples if long_examples is not None else 10 * ci_examples
-    n = n if long else ci_examples
+    ci = os.environ.get("CI", "").lower() in ("1", "true", "yes") and not long
+    n = (long_examples if long_examples is not None else 10 * ci_examples) if long else ci_examples
     if os.environ.get("LIECONTROL_FUZZ_EXAMPLES"):
         n = int(os.environ["LIECONTROL_FUZZ_EXAMPLES"])
+    phases = [Phase.explicit, Phase.reuse, Phase.generate, Phase.target]
+    if not ci:
+        phases.append(Phase.shrink)
     return settings(
         max_examples=n,
         deadline=None,
         derandomize=not long,
-        database=None if not long else settings.default.database,
+        database=settings.default.database if long else None,
+        phases=phases,
         suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large, HealthCheck.filter_too_much,
-                               HealthCheck.function_scoped_fixture],
+                               HealthCheck.function_scoped_fixture, HealthCheck.large_base_example],
         report_multiple_bugs=True,
         print_blob=long,
     )
