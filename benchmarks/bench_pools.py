@@ -40,7 +40,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import _common as C  # noqa: E402
 
 import liecontrol as lc  # noqa: E402
-from liecontrol._sweep_tasks import process_pool  # noqa: E402  (liecontrol.process_pool once exported)
+from liecontrol import process_pool  # noqa: E402
 
 SYSTEM = "purcell-wall"
 DEPTH = 4

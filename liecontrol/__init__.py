@@ -50,14 +50,17 @@ from ._simulate import SimulationResult as SimulationResult
 from ._simulate import simulate as simulate
 from ._stroke import Stroke as Stroke
 from ._stroke import commutator_stroke as commutator_stroke
-from ._synthesis import SteerResult as SteerResult
+from ._steer import SteerResult as SteerResult
 from ._synthesis import SynthesisResult as SynthesisResult
-from ._synthesis import steer as steer
+from ._steer import steer as steer
 from ._synthesis import synthesize as synthesize
 from ._loci import LocusPoint as LocusPoint
 from ._loci import LocusResult as LocusResult
 from ._loci import singular_locus as singular_locus
 from ._sweep import sweep as sweep
+from ._sweep_tasks import SystemPool as SystemPool
+from ._sweep_tasks import SystemRef as SystemRef
+from ._sweep_tasks import process_pool as process_pool
 from ._sweep_result import SweepResult as SweepResult
 from ._system import DriftlessSystem as DriftlessSystem
 from ._words import format_word as format_word
@@ -129,6 +132,9 @@ __all__ = [
     "singular_locus",
     "steer",
     "sweep",
+    "process_pool",
+    "SystemPool",
+    "SystemRef",
     "system_to_sympy",
     "to_sympy",
     "stroke_report",

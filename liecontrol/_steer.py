@@ -3,9 +3,6 @@
 The work is bounded: every gait cycle, synthesized or repeated, counts against ``max_steps``; a target that
 ``max_steps`` steps of at most ``max_step`` cannot reach is refused before any work (:class:`BudgetError`); a
 steer that runs out of steps returns what it reached, marked ``converged=False``, and warns.
-
-``_synthesis`` re-exports :func:`steer` and :class:`SteerResult` (their former home), so this module imports
-``_synthesis`` where it is used, not at module level.
 """
 
 from __future__ import annotations
@@ -14,7 +11,7 @@ import time
 from collections import Counter
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
@@ -23,11 +20,9 @@ from ._errors import BudgetError, InvalidInputError, LieControlError, SteeringEr
 from ._rank import rank_test
 from ._simulate import SimulationError, simulate
 from ._stroke import Stroke
+from ._synthesis import MAX_AMPLITUDE, RESOLUTION, SynthesisResult, synthesize_quiet
 from ._system import DriftlessSystem
 from ._words import parse_word, word_depth
-
-if TYPE_CHECKING:
-    from ._synthesis import SynthesisResult
 
 __all__ = ["steer", "SteerResult", "STEP_TOL", "MIN_TOL"]
 
@@ -364,7 +359,6 @@ def _step(
     params: Any, jit: bool,
 ) -> tuple[SynthesisResult, str]:
     """One synthesized step from ``x`` towards ``x + gap`` and what set its length."""
-    from ._synthesis import MAX_AMPLITUDE, RESOLUTION, synthesize_quiet
 
     def stopped(exc: Exception) -> SteeringError:
         return SteeringError(f"steering stopped at {system.format_point(x)}, {dist:.3g} from the target: {exc}")
@@ -419,7 +413,6 @@ def _optimal_steer(
     import warnings
 
     from ._optimal import optimal_stroke
-    from ._synthesis import SynthesisResult
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")

@@ -131,9 +131,13 @@ def sweep(
         other. ``"auto"``: in this process, each chunk's batch evaluated on
         CasADi threads, one per CPU (``$LIECONTROL_THREADS`` to choose; a
         100 × 100 rank map of the Purcell swimmer is then faster than on a
-        process pool, which pays about a second of worker start-up and
-        recompilation). Chunks run by an executor use one thread each. The
-        results are identical whichever executor runs them.
+        process pool, which pays worker start-up). On a process pool the
+        system is built once per worker, not per chunk:
+        :func:`liecontrol.process_pool` builds it when each worker starts; on
+        another ``ProcessPoolExecutor`` the first chunk a worker receives
+        builds it, and chunks carry only a reference and their points.
+        Chunks run by an executor use one thread each. The results are
+        identical whichever executor runs them.
     chunk_size : int, optional
         Grid points per task (default :data:`DEFAULT_CHUNK_SIZE` = 500).
     progress : bool, optional
@@ -183,7 +187,8 @@ def sweep(
     reported saturated at the later depths.
 
     Each chunk is computed on a copy of the system rebuilt from its pickled
-    form (a serialised CasADi Function), one copy per thread: no compiled
+    form (a serialised CasADi Function), one copy per thread (on a process
+    pool, one copy per worker process): no compiled
     function is shared between threads, and the serial, thread, process and
     Dask runs evaluate the same functions.
     """

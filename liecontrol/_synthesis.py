@@ -1,4 +1,4 @@
-"""Stroke synthesis for a target direction (steering to a target state is ``_steer``'s, re-exported here).
+"""Stroke synthesis for a target direction (steering to a target state is ``_steer``'s).
 
 A local method with bounded work: :func:`synthesize` refuses up front a size it cannot resolve in floating
 point (the tolerance on the end state would be below the rounding of the state, :data:`RESOLUTION`) or one
@@ -21,13 +21,11 @@ from ._checks import check_bool, check_int, check_positive, check_system, unit_i
 from ._errors import InvalidInputError, SteeringError, not_converged
 from ._rank import pivot, rank_test
 from ._simulate import simulate
-from ._steer import SteerResult, steer
 from ._stroke import Stroke, commutator_stroke
 from ._system import DriftlessSystem
 from ._words import format_word, parse_word, word_depth
 
-__all__ = ["synthesize", "SynthesisResult", "SteeringError", "synthesize_quiet", "RESOLUTION", "MAX_AMPLITUDE",
-           "steer", "SteerResult"]  # steer, SteerResult: defined in _steer, re-exported from their former home
+__all__ = ["synthesize", "SynthesisResult", "SteeringError", "synthesize_quiet", "RESOLUTION", "MAX_AMPLITUDE"]
 
 RESOLUTION = 0.5 * float(np.finfo(float).eps)
 """Rounding of a state, relative to its magnitude ``max(1, |x0|∞)``: a synthesis whose end state must be right to
