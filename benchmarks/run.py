@@ -7,7 +7,9 @@ Scripts, in this order (each importable as ``main(argv) -> int``):
 3. ``bench_rank.py``      — rank test at one point, 10⁴-point maps, build in a fresh process, memory;
 4. ``bench_synthesis.py`` — synthesize with Newton refinement against SciPy least_squares;
 5. ``bench_optimal.py``   — optimal_stroke against synthesize's stroke and SciPy SLSQP (the optimal-strokes issue);
-6. ``bench_scaling.py``   — build and evaluation against bracket depth and number of links (plots).
+6. ``bench_scaling.py``   — build and evaluation against bracket depth and number of links (plots);
+7. ``bench_pools.py``     — process pools that build the system once per worker against pools that receive it
+   with every task.
 
 ``--quick`` passes ``--quick`` to every script (a smoke run, < 2 min in all);
 the default is the full run (about half an hour on 2 cores, most of it
@@ -34,7 +36,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import _common as C  # noqa: E402
 
-SCRIPTS: tuple[str, ...] = ("brackets", "strokes", "rank", "synthesis", "optimal", "scaling")
+SCRIPTS: tuple[str, ...] = ("brackets", "strokes", "rank", "synthesis", "optimal", "scaling", "pools")
 
 
 def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:

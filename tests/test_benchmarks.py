@@ -18,7 +18,7 @@ BENCH = Path(__file__).resolve().parents[1] / "benchmarks"
 
 
 SCRIPTS = ("_common", "numpy_purcell", "bench_brackets", "bench_strokes", "bench_rank", "bench_synthesis",
-           "bench_optimal", "bench_scaling", "run")
+           "bench_optimal", "bench_scaling", "bench_pools", "run")
 
 
 @pytest.fixture(scope="module")
@@ -104,3 +104,10 @@ def test_run_py_with_scaling(bench, capsys, tmp_path):
     assert (tmp_path / "scaling_links.png").stat().st_size > 0
     text = md.read_text(encoding="utf-8")
     assert "### `bench_scaling.py`" in text and "| depth |" in text
+
+
+def test_bench_pools(bench, capsys):
+    rc = bench("bench_pools").main(["--quick", "--tasks", "2", "--points", "40", "--repeat", "1"])
+    out = capsys.readouterr().out
+    assert rc == 0  # 1: the sweeps on the three kinds of pool disagree
+    assert "process_pool(system, workers)" in out and "baseline" in out
