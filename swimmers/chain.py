@@ -231,8 +231,11 @@ def segment_gap(a0: ca.SX, a1: ca.SX, b0: ca.SX, b1: ca.SX) -> ca.SX:
 
     Two segments that do not cross are closest at an end point of one of them, so their distance is the
     smallest of the four end-point-to-segment distances; they cross when each one's end points lie strictly
-    on both sides of the other's line (signs of the cross products). Continuous: at the onset of a crossing an
-    end point lies on the other segment and both forms are 0.
+    on both sides of the other's line (signs of the cross products, each beyond rounding: larger than
+    ``1e-12 (|a1 − a0| + |b1 − b0|)²``, so that collinear segments, as the links of a straight chain, do not
+    cross by the sign of a rounding error; an end point that close to the other line crosses only where the
+    distance is about 0 anyway). Continuous: at the onset of a crossing an end point lies on the other
+    segment and both forms are 0.
 
     Parameters
     ----------
@@ -248,10 +251,10 @@ def segment_gap(a0: ca.SX, a1: ca.SX, b0: ca.SX, b1: ca.SX) -> ca.SX:
         ca.fmin(_point_segment_distance(a0, b0, b1), _point_segment_distance(a1, b0, b1)),
         ca.fmin(_point_segment_distance(b0, a0, a1), _point_segment_distance(b1, a0, a1)),
     )
-    crossing = ca.logic_and(
-        _cross(a1 - a0, b0 - a0) * _cross(a1 - a0, b1 - a0) < 0,
-        _cross(b1 - b0, a0 - b0) * _cross(b1 - b0, a1 - b0) < 0,
-    )
+    sides = [_cross(a1 - a0, b0 - a0), _cross(a1 - a0, b1 - a0), _cross(b1 - b0, a0 - b0), _cross(b1 - b0, a1 - b0)]
+    tol = 1e-12 * (ca.norm_2(a1 - a0) + ca.norm_2(b1 - b0)) ** 2
+    clear = ca.fmin(ca.fmin(ca.fabs(sides[0]), ca.fabs(sides[1])), ca.fmin(ca.fabs(sides[2]), ca.fabs(sides[3]))) > tol
+    crossing = ca.logic_and(ca.logic_and(sides[0] * sides[1] < 0, sides[2] * sides[3] < 0), clear)
     return ca.if_else(crossing, -d, d)
 
 

@@ -114,9 +114,14 @@ def three_sphere(
     DriftlessSystem
         State ``(x, L1, L2)``, shape ``(3, 1)``; fields ``h1``, ``h2`` of shape
         ``(3, 1)``; parameters ``(a, mu)``, shape ``(2, 1)``. Validity
-        conditions: ``arm1_no_overlap`` (``L1 − 2a > 0``),
-        ``arm2_no_overlap`` (``L2 − 2a > 0``), ``radius_positive``
-        (``a > 0``), ``viscosity_positive`` (``mu > 0``) and
+        conditions (checked wherever a state or parameters enter; a
+        :class:`~liecontrol.ValidityError` names the failing one): the
+        spheres do not overlap, their centres ``x − L1, x, x + L2`` are
+        farther apart than the sum ``2a`` of their radii,
+        ``arm1_no_overlap`` (``L1 − 2a > 0``) and ``arm2_no_overlap``
+        (``L2 − 2a > 0``; spheres 1 and 3, ``L1 + L2 > 2a``, follow);
+        ``radius_positive`` (``a > 0``), ``viscosity_positive`` (``mu > 0``),
+        both conditions on the parameters alone, and
         ``mobility_nonsingular`` (the determinant of the force-free mobility
         system, made dimensionless by ``(6πμa)²``, is ``> 0``; it is 3 with
         no interaction). Input metric: the power dissipated by the spheres'

@@ -131,6 +131,16 @@ def test_segment_gap_by_hand(a, b, expected):
     assert got == pytest.approx(expected, abs=1e-15)
 
 
+def test_collinear_links_do_not_cross_by_rounding():
+    """A straight swimmer tilted by θ: the outer links lie on one line, ``L_0`` apart; the cross products of
+    their end points are rounding errors of either sign, which must not make them cross."""
+    system = purcell("wall")
+    for theta in np.linspace(-0.5, 0.5, 41):
+        for L_0 in (0.2, 0.616, 1.0, 3.0):
+            gap = conditions(system, [0.0, 2.0, theta, 0.0, 0.0], {"L_0": L_0})["links_apart"]
+            assert gap == pytest.approx(L_0 - R, rel=1e-12), (theta, L_0)
+
+
 # ---------------------------------------------------------------------------------------- three links
 
 
