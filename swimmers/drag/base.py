@@ -19,6 +19,10 @@ Contract of a subclass (each a small frozen object, final):
    of which the law is not valid (e.g. a point within ``r/2`` of the wall).
    Since every law here is a function of ``d`` and ``d`` is affine along a
    straight link, conditions on the end points hold along whole links.
+4. A parameter named ``r`` is the thickness (diameter) of the links: the
+   chain's geometric conditions (links apart, no folding) and its
+   slenderness check use it. A law without one (free space) gets the
+   chain's constant thickness instead (``swimmers.chain.DEFAULT_THICKNESS``).
 """
 
 from __future__ import annotations

@@ -17,9 +17,11 @@ class WallDrag(DragLaw):
 
     Katz, Blake & Paveri-Fontana, J. Fluid Mech. 72 (1975); the law of eq.
     (coefficients) of "Purcell swimmer near a wall" (Micalizio, Morandotti,
-    Shum, Zoppello). Parameters ``r`` (filament thickness) and ``mu``. The
-    law is positive only for ``d > r/2``, and physically meaningful for
-    ``r ≪ d``.
+    Shum, Zoppello). Parameters ``r`` (filament thickness, a diameter) and
+    ``mu``. The law is positive only for ``d > r/2``, where also a link of
+    thickness ``r`` whose centreline is at height ``d`` touches the wall
+    (condition ``wall_clearance``), and physically meaningful for ``r ≪ d``
+    (the paper's ``0 < r ≪ y_t``).
     """
 
     name = "wall"
@@ -35,7 +37,8 @@ class WallDrag(DragLaw):
         return {
             "wall_clearance": (
                 ends - p["r"] / 2,
-                "distance of every point of the swimmer from the wall minus r/2 (the log law needs d > r/2)",
+                "the height d of every point of the swimmer's centreline is above r/2: a link of thickness r touches "
+                "the wall at d = r/2, the pole of the log law",
             ),
             "positive_parameters": (ca.vertcat(p["r"], p["mu"]), "thickness r and viscosity mu are positive"),
         }
