@@ -90,6 +90,8 @@ class Outcome:
     hang: str = ""
     created: list[str] = dataclasses.field(default_factory=list)
     exc_object: BaseException | None = None
+    argv: list[str] | None = None
+    cwd: str | None = None
 
     def describe(self) -> str:
         parts = [self.label, f"after {self.elapsed:.2f} s"]
@@ -339,7 +341,9 @@ def run_cli(argv: Sequence[str], *, cwd: Path | None = None, timeout: float | No
     A ``SystemExit`` (argparse's ``--help``) counts as the exit status it carries, as for the console script.
     """
     argv = list(argv)
-    return run_isolated(lambda: _main(argv), f"liecontrol {_shell(argv)}", cwd=cwd, timeout=timeout)
+    out = run_isolated(lambda: _main(argv), f"liecontrol {_shell(argv)}", cwd=cwd, timeout=timeout)
+    out.argv, out.cwd = argv, None if cwd is None else str(cwd)
+    return out
 
 
 def _main(argv: list[str]) -> Any:
@@ -389,7 +393,8 @@ def cli_problem(out: Outcome, allowed: Sequence[int] = (0, 2, 3)) -> tuple[str, 
     only the command's one-line ``liecontrol: warning:`` notes.  Status 0: no ``liecontrol: error:`` line.
     """
     if out.timed_out:
-        return "timeout", "the case ran over its time budget"
+        where = hang_where(out.hang)
+        return f"timeout{' in ' + where if where else ''}", "the case ran over its time budget"
     if out.signal is not None:
         return f"signal {out.signal}", "the case died of a signal"
     if out.lost:
@@ -431,11 +436,32 @@ def cli_problem(out: Outcome, allowed: Sequence[int] = (0, 2, 3)) -> tuple[str, 
 
 
 def check_cli(out: Outcome, allowed: Sequence[int] = (0, 2, 3)) -> None:
-    """Raise a :func:`failure` (named after the cause) when ``out`` breaks a property of :func:`cli_problem`."""
+    """Raise a :func:`failure` (named after the cause) when ``out`` breaks a property of :func:`cli_problem`.
+
+    An internal error (status 1) is run again with ``--debug``, so that the failure shows the traceback and is
+    named after the exception and the line of liecontrol or swimmers it came from.
+    """
     problem = cli_problem(out, allowed)
-    if problem is not None:
-        cause, why = problem
-        raise failure(cause, f"{why}\n{out.describe()}")
+    if problem is None:
+        return
+    cause, why = problem
+    detail = f"{why}\n{out.describe()}"
+    if out.value == 1 and out.argv is not None:
+        again = run_cli(["--debug", *out.argv], cwd=Path(out.cwd) if out.cwd and Path(out.cwd).is_dir() else None)
+        if again.exception:
+            cause = f"exit 1 {again.exception} at {again.where}"
+            detail += f"\n\nwith --debug:\n{again.traceback[-4000:]}"
+    raise failure(cause, detail)
+
+
+def hang_where(dump: str) -> str:
+    """The innermost liecontrol or swimmers frame of the first thread of a faulthandler dump, e.g.
+    ``liecontrol/_words.py:123 in word_depth`` (the whole innermost frame when none is the project's)."""
+    frames = re.findall(r'File "([^"]+)", line (\S+) in (\S+)', dump.split("\n\n")[0])
+    for path, line, func in frames:
+        if f"{os.sep}liecontrol{os.sep}" in path or f"{os.sep}swimmers{os.sep}" in path:
+            return f"{Path(path).parent.name}/{Path(path).name}:{line} in {func}"
+    return f"{Path(frames[0][0]).name}:{frames[0][1]} in {frames[0][2]}" if frames else ""
 
 
 # --------------------------------------------------------------------------------------------------------
@@ -481,7 +507,8 @@ def api_problem(out: Outcome, allowed_errors: tuple[type, ...], *, nan_ok: Calla
     a returned value holds no NaN or inf unless it is flagged (``nan_ok(value)`` true, e.g. not converged).
     """
     if out.timed_out:
-        return "timeout", f"the call ran over its {CASE_TIMEOUT:g} s budget"
+        where = hang_where(out.hang)
+        return f"timeout{' in ' + where if where else ''}", f"the call ran over its {CASE_TIMEOUT:g} s budget"
     if out.signal is not None:
         return f"signal {out.signal}", "the call died of a signal"
     if out.lost:

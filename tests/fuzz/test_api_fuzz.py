@@ -84,26 +84,92 @@ anything = st.one_of(odd_scalar, st.lists(odd_scalar, max_size=3), st.dictionari
                      arrays(3))
 
 
-def point_for(name):
-    """A point of ``name``: a mapping (good or bad names and values), a vector (good or bad shape), or anything."""
+GOOD_PARAMS = {
+    "three-sphere": {"a": st.floats(0.02, 0.2), "mu": st.floats(0.1, 10.0)},
+    "purcell-wall-linearized": {"r": st.floats(0.002, 0.05), "mu": st.floats(0.1, 10.0), "L_0": st.floats(0.5, 2.0),
+                                "L_m": st.floats(0.5, 2.0), "L_p": st.floats(0.5, 2.0)},
+}
+
+
+def good_point(name, exclude=()):
+    """A point of ``name`` inside its validity: a vector, a mapping of some coordinates, or None."""
     states = SYSTEMS[name][0]
     n = len(states)
-    base = DEFAULT_POINT.get(name, [0.0] * n)
-    good_vec = st.lists(st.floats(-0.3, 0.3), min_size=n, max_size=n).map(lambda d: np.array(base) + np.array(d))
+    base = np.array(DEFAULT_POINT.get(name, [0.0] * n))
+    vec = st.lists(st.floats(-0.3, 0.3), min_size=n, max_size=n).map(lambda d: base + np.array(d))
+    keys = [k for k in states if k not in exclude]
+    mapping = st.dictionaries(st.sampled_from(keys or ["x"]), st.floats(-0.3, 0.3), max_size=2).map(
+        lambda d: {k: v + base[states.index(k)] for k, v in d.items() if k in states})
+    return st.one_of(st.none(), mapping, vec.map(list) if exclude else vec) if keys else st.none()
+
+
+def bad_point(name):
+    """Points of the wrong type, shape, names or values."""
+    states = SYSTEMS[name][0]
+    n = len(states)
     return st.one_of(
-        st.none(), good_vec, good_vec,
-        st.dictionaries(st.sampled_from(states), st.floats(-0.3, 0.3), max_size=2).map(
-            lambda d: {k: v + base[states.index(k)] for k, v in d.items()}),
-        st.dictionaries(st.one_of(st.sampled_from(states), st.text(max_size=3)), st.one_of(any_float, odd_scalar), max_size=3),
-        arrays(n), anything,
+        st.dictionaries(st.one_of(st.sampled_from(states), st.text(max_size=3)), st.one_of(any_float, odd_scalar),
+                        min_size=1, max_size=3),
+        arrays(n), anything, st.just(np.full(n, 1e308)), st.just(np.full(n, np.nan)), st.just(np.zeros((3, n))),
     )
 
 
-def params_for(name):
+def point_for(name):
+    return st.one_of(good_point(name), good_point(name), bad_point(name))
+
+
+def good_params(name):
+    table = GOOD_PARAMS.get(name, {})
+    if not table:
+        return st.sampled_from([None, {}])
+    return st.one_of(st.none(), st.lists(st.sampled_from(sorted(table)), max_size=2, unique=True).flatmap(
+        lambda ks: st.fixed_dictionaries({k: table[k] for k in ks})))
+
+
+def bad_params(name):
     params = SYSTEMS[name][2]
     keys = st.one_of(st.sampled_from(params or ("p",)), st.text(max_size=3))
-    return st.one_of(st.none(), st.just({}), st.dictionaries(keys, st.one_of(any_float, odd_scalar), max_size=2),
-                     st.dictionaries(st.sampled_from(params or ("p",)), st.floats(0.05, 2.0), max_size=2), anything)
+    return st.one_of(st.dictionaries(keys, st.one_of(any_float, odd_scalar), min_size=1, max_size=2), anything)
+
+
+def params_for(name):
+    return st.one_of(good_params(name), bad_params(name))
+
+
+class Args:
+    """Draws the arguments of one call, each well-formed or, at the case's rate, malformed.
+
+    Rates: 0 (every argument well-formed: the computation runs), 15 (now and then one malformed argument among
+    valid ones), 50 (chaos).  Drawing shrinks towards well-formed arguments.
+    """
+
+    def __init__(self, data):
+        self.data = data
+        self.rate = data.draw(st.sampled_from([0, 0, 0, 15, 15, 50]))
+
+    def bad(self):
+        return self.data.draw(st.integers(0, 99)) >= 100 - self.rate
+
+    def arg(self, good, bad):
+        return self.data.draw(bad if self.bad() else good)
+
+    def optional(self, table):
+        """Keyword arguments: each of ``table`` (name -> (good, bad)) left out, well-formed or malformed."""
+        out = {}
+        for key, (good, bad) in table.items():
+            if self.data.draw(st.booleans()):
+                out[key] = self.arg(good, bad)
+        return out
+
+
+def system_arg(args, name):
+    """The system passed: ``("system", name)`` mostly, sometimes something that is not a system."""
+    return args.arg(st.just(("system", name)), st.sampled_from([("raw", name), ("raw", None), ("raw", 3),
+                                                                ("raw", lc.catalog.heisenberg)]))
+
+
+def make_system(spec):
+    return lc.load_system(spec[1]) if spec[0] == "system" else spec[1]
 
 
 def tree(fields, leaves=4):
@@ -166,15 +232,32 @@ def _rank_summary(report):
 # tests
 
 
+GOOD_OPTIONS = {
+    "chained": {"n": st.integers(2, 8)},
+    "three-sphere": {"a": st.floats(0.02, 0.2), "mu": st.floats(0.1, 5.0), "L1": st.floats(0.5, 2.0), "L2": st.floats(0.5, 2.0)},
+    "purcell-wall-linearized": {"L": st.floats(0.5, 2.0), "lam": st.floats(0.5, 2.0), "r": st.floats(0.002, 0.05),
+                                "mu": st.floats(0.1, 5.0)},
+    "nlink-wall": {"N": st.integers(2, 4), "r": st.floats(0.002, 0.05)},
+    "nlink-free": {"N": st.integers(2, 4), "ratio": st.floats(0.3, 0.7)},
+}
+
+
 @fuzz_settings(40)
-@given(st.one_of(st.sampled_from(sorted(lc.available_systems())), st.text(max_size=8), odd_scalar),
-       st.data())
-def test_load_system(name, data):
+@given(st.data())
+def test_load_system(data):
+    args = Args(data)
+    name = args.arg(st.sampled_from(sorted(lc.available_systems())), st.one_of(st.text(max_size=8), odd_scalar))
     opts = OPTIONS.get(name, ()) if isinstance(name, str) else ()
-    keys = st.one_of(st.sampled_from(opts or ("n",)), st.text(max_size=4))
-    values = st.one_of(st.sampled_from([0, 1, 2, 3, 4, 12, 100000, -1, 0.5, 1.2, 3.9, 1e-9, 1e300, float("nan"),
-                                        float("inf"), -0.0, 2.0, 2.5]), odd_scalar)
-    params = data.draw(st.dictionaries(keys, values, max_size=3))
+    good = GOOD_OPTIONS.get(name, {})
+    bad_values = st.one_of(st.sampled_from([0, 1, 2, 3, 4, 12, 100000, -1, 0.5, 1.2, 3.9, 1e-9, 1e300, float("nan"),
+                                            float("inf"), -0.0, 2.0, 2.5]), odd_scalar)
+    params = {}
+    for _ in range(data.draw(st.integers(0, 3))):
+        if args.bad() or not good:
+            params[data.draw(st.one_of(st.sampled_from(opts or ("n",)), st.text(max_size=4)))] = data.draw(bad_values)
+        else:
+            key = data.draw(st.sampled_from(sorted(good)))
+            params[key] = data.draw(good[key])
 
     def call():
         s = lc.load_system(name, **params)
@@ -184,10 +267,17 @@ def test_load_system(name, data):
 
 
 @fuzz_settings(40)
-@given(st.one_of(st.lists(st.sampled_from(["f", "g", "h", "a", "", "f g", "[f]", "1"]), max_size=4), st.integers(-2, 6),
-                 st.sampled_from([10**6, 2.0, True]), odd_scalar, st.text(max_size=4)),
-       st.one_of(st.integers(-2, 7), st.sampled_from([20, 30, 100, 10**9, 2.0, 2.5, None, "3", float("nan")])))
-def test_hall_basis(generators, depth):
+@given(st.data())
+def test_hall_basis(data):
+    args = Args(data)
+    generators = args.arg(st.one_of(st.lists(st.sampled_from(["f", "g", "h", "k"]), min_size=1, max_size=3, unique=True),
+                                    st.integers(1, 3)),
+                          st.one_of(st.lists(st.sampled_from(["f", "g", "", "f g", "[f]", "1", "f"]), max_size=4),
+                                    st.integers(-2, 0), st.sampled_from([10**6, 10**20, 2.0, True]), odd_scalar,
+                                    st.text(max_size=4)))
+    depth = args.arg(st.integers(1, 6), st.one_of(st.integers(-2, 0), st.sampled_from([20, 30, 100, 10**9, 2.0, 2.5, None,
+                                                                                       "3", float("nan")])))
+
     def call():
         words = lc.hall_basis(generators, depth)
         if not all(isinstance(w, str) for w in words):
@@ -198,27 +288,34 @@ def test_hall_basis(generators, depth):
 
 
 @fuzz_settings(40)
-@given(word_for(("f", "g")), st.one_of(st.none(), st.just(["f", "g"]), st.just([]), st.just("fg"), st.just([1, 2])))
-def test_parse_word(word, allowed_names):
+@given(st.data())
+def test_parse_word(data):
+    args = Args(data)
+    word = args.arg(tree(("f", "g"), 5).map(_fmt), word_for(("f", "g")))
+    allowed = args.arg(st.sampled_from([None, ["f", "g"], ("f", "g", "h")]),
+                       st.sampled_from([[], "fg", [1, 2], [None], {"f": 1}, 3]))
+
     def call():
-        t = lc.parse_word(word, allowed_names)
+        t = lc.parse_word(word, allowed)
         return lc.format_word(t), lc.word_depth(t)
 
-    _call(_label("parse_word", word=word, names=allowed_names), call)
+    _call(_label("parse_word", word=word, names=allowed), call)
 
 
 @fuzz_settings(50)
 @given(system_names, st.data())
 def test_evaluate(name, data):
-    states, fields, _ = SYSTEMS[name]
-    many = data.draw(st.booleans())
-    words = data.draw(st.lists(word_for(fields, 4), min_size=0, max_size=4)) if many else data.draw(word_for(fields, 4))
-    at = data.draw(point_for(name))
-    params = data.draw(params_for(name))
+    args = Args(data)
+    fields = SYSTEMS[name][1]
+    leaves = 5 if name != "purcell-wall-linearized" else 3
+    one = st.one_of(tree(fields, leaves).map(_fmt), tree(fields, leaves))
+    words = args.arg(st.one_of(one, st.lists(one, min_size=1, max_size=4)),
+                     st.one_of(word_for(fields, leaves), st.lists(word_for(fields, leaves), max_size=3)))
+    at = args.arg(good_point(name), bad_point(name))
+    params = args.arg(good_params(name), bad_params(name))
 
     def call():
-        s = lc.load_system(name)
-        return np.asarray(s.evaluate(words, at, params))
+        return np.asarray(lc.load_system(name).evaluate(words, at, params))
 
     _call(_label("evaluate", system=name, words=words, at=at, params=params), call)
 
@@ -226,11 +323,12 @@ def test_evaluate(name, data):
 @fuzz_settings(30)
 @given(system_names, st.data())
 def test_bracket(name, data):
-    word = data.draw(word_for(SYSTEMS[name][1], 4))
+    args = Args(data)
+    fields = SYSTEMS[name][1]
+    word = args.arg(tree(fields, 4), word_for(fields, 4))
 
     def call():
-        s = lc.load_system(name)
-        return str(s.bracket(word))[:200]
+        return str(lc.load_system(name).bracket(word))[:200]
 
     _call(_label("bracket", system=name, word=word), call)
 
@@ -238,48 +336,34 @@ def test_bracket(name, data):
 @fuzz_settings(50)
 @given(system_names, st.data())
 def test_rank_test(name, data):
+    args = Args(data)
     cheap = name != "purcell-wall-linearized"
-    at = data.draw(point_for(name))
-    depth = data.draw(st.one_of(st.none(), positive_ints((1, 2, 3, 4) if cheap else (1, 2, 3))))
-    max_depth = data.draw(st.one_of(st.just(6), positive_ints((1, 2, 3, 6, 22) if cheap else (1, 2, 3))))
-    tol = data.draw(st.one_of(st.none(), st.sampled_from([1e-8, 1e-12, 0.5]), any_float, odd_scalar))
-    exact = data.draw(st.sampled_from([False, False, True, 1, None, "yes"])) if cheap else False
-    params = data.draw(params_for(name))
+    system = system_arg(args, name)
+    at = args.arg(good_point(name), bad_point(name))
+    kw = args.optional({
+        "depth": (st.one_of(st.none(), st.integers(1, 4 if cheap else 3)), positive_ints()),
+        "max_depth": (st.sampled_from([2, 3, 6, 22] if cheap else [2, 3]), positive_ints()),
+        "tol": (st.sampled_from([None, 1e-8, 1e-12, 1e-4]), st.one_of(any_float, odd_scalar)),
+        "exact": (st.sampled_from([False, True] if cheap else [False]), st.sampled_from([1, None, "yes", 0.5])),
+        "params": (good_params(name), bad_params(name)),
+    })
 
     def call():
-        s = lc.load_system(name)
-        return _rank_summary(lc.rank_test(s, at, depth=depth, max_depth=max_depth, params=params, tol=tol, exact=exact))
+        return _rank_summary(lc.rank_test(make_system(system), at, **kw))
 
-    _call(_label("rank_test", system=name, at=at, depth=depth, max_depth=max_depth, params=params, tol=tol,
-                 exact=exact), call)
-
-
-def durations_strategy():
-    return st.one_of(
-        st.lists(st.floats(0.01, 2), min_size=1, max_size=5),
-        st.lists(any_float, min_size=0, max_size=5),
-        st.just([]), st.just(1.0), st.just([[1.0]]), st.just(np.ones((2, 2))), odd_scalar,
-        st.just([1.0] * 100000),
-    )
-
-
-def controls_strategy(m):
-    row = st.lists(st.floats(-1, 1), min_size=m, max_size=m)
-    return st.one_of(
-        st.integers(1, 5).flatmap(lambda k: st.lists(row, min_size=k, max_size=k)),
-        st.lists(st.lists(any_float, min_size=0, max_size=m + 1), min_size=0, max_size=5),
-        st.just(np.ones((2, m, 1))), st.just([[1.0, 0.0], [0.0]]), odd_scalar, st.just(np.ones(m)),
-    )
+    _call(_label("rank_test", system=system, at=at, **kw), call)
 
 
 @fuzz_settings(40)
-@given(st.sampled_from([("f", "g"), ("drive", "turn"), ("g1", "g2"), ()]), st.data())
+@given(st.sampled_from([("f", "g"), ("drive", "turn"), ("g1", "g2", "g3"), ()]), st.data())
 def test_stroke(inputs, data):
+    args = Args(data)
     m = len(inputs) or 2
-    durations = data.draw(durations_strategy())
-    controls = data.draw(controls_strategy(m))
-    inputs = data.draw(st.one_of(st.just(inputs), st.just(("f", "f")), st.just(("f",)), st.just(("", "g")),
-                                 st.just("fg"), st.just((1, 2)), odd_scalar))
+    k = data.draw(st.integers(1, 5))
+    durations = args.arg(st.lists(st.floats(0.01, 2), min_size=k, max_size=k), durations_strategy())
+    controls = args.arg(st.lists(st.lists(st.floats(-1, 1), min_size=m, max_size=m), min_size=k, max_size=k),
+                        controls_strategy(m))
+    inputs = args.arg(st.just(inputs), st.sampled_from([("f", "f"), ("f",), ("", "g"), "fg", (1, 2), None, 1j]))
 
     def call():
         s = lc.Stroke(durations, controls, inputs)
@@ -289,38 +373,61 @@ def test_stroke(inputs, data):
     _call(_label("Stroke", durations=durations, controls=controls, inputs=inputs), call)
 
 
+def durations_strategy():
+    return st.one_of(
+        st.lists(any_float, min_size=0, max_size=5),
+        st.just([]), st.just(1.0), st.just([[1.0]]), st.just(np.ones((2, 2))), odd_scalar,
+        st.just([1.0] * 100000), st.just([-1.0, 1.0]), st.just([float("nan")]), st.just([1e308, 1e308]),
+    )
+
+
+def controls_strategy(m):
+    return st.one_of(
+        st.lists(st.lists(any_float, min_size=0, max_size=m + 1), min_size=0, max_size=5),
+        st.just(np.ones((2, m, 1))), st.just([[1.0, 0.0], [0.0]]), odd_scalar, st.just(np.ones(m)),
+        st.just([[float("inf")] * m]), st.just([["a"] * m]),
+    )
+
+
 @fuzz_settings(40)
 @given(system_names, st.data())
 def test_commutator_stroke(name, data):
-    word = data.draw(word_for(SYSTEMS[name][1], 5))
-    amplitude = data.draw(st.one_of(st.sampled_from([0.1, -0.1, 0.0]), any_float, odd_scalar))
+    args = Args(data)
+    fields = SYSTEMS[name][1]
+    system = system_arg(args, name)
+    word = args.arg(tree(fields, 5).map(_fmt), word_for(fields, 5))
+    amplitude = args.arg(st.sampled_from([0.1, -0.1, 0.3, 1e-3]), st.one_of(any_float, odd_scalar))
 
     def call():
-        s = lc.load_system(name)
-        st_ = lc.commutator_stroke(s, word, amplitude)
+        st_ = lc.commutator_stroke(make_system(system), word, amplitude)
         return {"durations": np.asarray(st_.durations), "controls": np.asarray(st_.controls)}
 
-    _call(_label("commutator_stroke", system=name, word=word, amplitude=amplitude), call)
+    _call(_label("commutator_stroke", system=system, word=word, amplitude=amplitude), call)
 
 
-def stroke_for(name, data):
-    """A Stroke object for ``name`` (commutator or random), a list of strokes, or something else."""
+def good_stroke(name):
     fields = SYSTEMS[name][1]
     m = len(fields)
-    kind = data.draw(st.integers(0, 5))
-    if kind <= 2:
-        word = data.draw(tree(fields, 3).map(_fmt))
-        amp = data.draw(st.sampled_from([0.1, -0.2, 0.01, 1.0]))
-        return ("commutator", word, amp)
-    if kind == 3:
-        k = data.draw(st.integers(1, 4))
-        d = data.draw(st.lists(st.floats(0.01, 2), min_size=k, max_size=k))
-        c = data.draw(st.lists(st.lists(st.one_of(st.floats(-1, 1), st.sampled_from([1e6, 1e150])), min_size=m, max_size=m),
-                               min_size=k, max_size=k))
-        return ("stroke", d, c, data.draw(st.sampled_from([fields, fields[::-1], ()])))
-    if kind == 4:
-        return ("list", data.draw(tree(fields, 2).map(_fmt)), data.draw(st.integers(0, 3)))
-    return ("raw", data.draw(anything))
+    leaves = 3 if name != "purcell-wall-linearized" else 2
+    commutator = st.tuples(st.just("commutator"), tree(fields, leaves).map(_fmt), st.sampled_from([0.1, -0.2, 0.01, 0.3]))
+    random = st.integers(1, 4).flatmap(lambda k: st.tuples(
+        st.just("stroke"), st.lists(st.floats(0.01, 2), min_size=k, max_size=k),
+        st.lists(st.lists(st.floats(-1, 1), min_size=m, max_size=m), min_size=k, max_size=k),
+        st.sampled_from([fields, fields[::-1], ()])))
+    return st.one_of(commutator, commutator, random,
+                     st.tuples(st.just("list"), tree(fields, 2).map(_fmt), st.integers(1, 3)))
+
+
+def bad_stroke(name):
+    fields = SYSTEMS[name][1]
+    m = len(fields)
+    return st.one_of(
+        st.tuples(st.just("raw"), anything),
+        st.tuples(st.just("list"), st.just(fields[0]), st.just(0)),
+        st.tuples(st.just("stroke"), st.just([1.0]), st.just([[1e6] * m]), st.just(fields)),
+        st.tuples(st.just("stroke"), st.just([1.0]), st.just([[1.0] * (m + 1)]), st.just((*fields, "q"))),
+        st.tuples(st.just("stroke"), st.just([1.0]), st.just([[1.0] * m]), st.just(fields[:1])),
+    )
 
 
 def build_stroke(s, spec):
@@ -344,114 +451,141 @@ def _simulation_summary(res):
 @fuzz_settings(50)
 @given(system_names, st.data())
 def test_simulate(name, data):
-    spec = stroke_for(name, data)
-    x0 = data.draw(point_for(name))
-    params = data.draw(params_for(name))
-    rtol = data.draw(st.one_of(st.just(1e-10), st.sampled_from([1e-6, 1e-3, 1e-20, 0.0, -1e-6, 1.0, 10.0]), any_float,
-                               odd_scalar))
-    atol = data.draw(st.one_of(st.just(1e-12), st.sampled_from([1e-9, 1e-30, 0.0, -1.0, float("nan")]), odd_scalar))
-    dense = data.draw(st.one_of(st.sampled_from([False, True, 0, 5, 50]), st.sampled_from([-1, 10**9, 2.5, "yes", None])))
+    args = Args(data)
+    system = system_arg(args, name)
+    spec = args.arg(good_stroke(name), bad_stroke(name))
+    x0 = args.arg(good_point(name), bad_point(name))
+    kw = args.optional({
+        "params": (good_params(name), bad_params(name)),
+        "rtol": (st.sampled_from([1e-6, 1e-8, 1e-10, 1e-12]), st.one_of(st.sampled_from([1e-20, 0.0, -1e-6, 1.0, 10.0]),
+                                                                         any_float, odd_scalar)),
+        "atol": (st.sampled_from([1e-9, 1e-12, 1e-14]), st.one_of(st.sampled_from([1e-30, 0.0, -1.0]), any_float, odd_scalar)),
+        "dense": (st.sampled_from([False, True, 2, 5, 50]), st.sampled_from([-1, 10**9, 2.5, "yes", None, 0])),
+    })
 
     def call():
-        s = lc.load_system(name)
-        return _simulation_summary(lc.simulate(s, build_stroke(s, spec), x0, params=params, rtol=rtol, atol=atol,
-                                               dense=dense))
+        s = make_system(system)
+        return _simulation_summary(lc.simulate(s, build_stroke(lc.load_system(name), spec), x0, **kw))
 
-    _call(_label("simulate", system=name, stroke=spec, x0=x0, params=params, rtol=rtol, atol=atol, dense=dense), call)
+    _call(_label("simulate", system=system, stroke=spec, x0=x0, **kw), call)
 
 
 @fuzz_settings(40)
 @given(system_names, st.data())
 def test_predict(name, data):
-    spec = stroke_for(name, data)
-    x0 = data.draw(point_for(name))
-    order = data.draw(positive_ints((1, 2, 3) if name != "purcell-wall-linearized" else (1, 2)))
-    params = data.draw(params_for(name))
+    args = Args(data)
+    system = system_arg(args, name)
+    spec = args.arg(good_stroke(name), bad_stroke(name))
+    x0 = args.arg(good_point(name), bad_point(name))
+    kw = args.optional({
+        "order": (st.integers(1, 3 if name != "purcell-wall-linearized" else 2), positive_ints()),
+        "params": (good_params(name), bad_params(name)),
+    })
 
     def call():
-        s = lc.load_system(name)
-        return np.asarray(lc.predict(s, build_stroke(s, spec), x0, order=order, params=params))
+        s = make_system(system)
+        return np.asarray(lc.predict(s, build_stroke(lc.load_system(name), spec), x0, **kw))
 
-    _call(_label("predict", system=name, stroke=spec, x0=x0, order=order, params=params), call)
+    _call(_label("predict", system=system, stroke=spec, x0=x0, **kw), call)
 
 
-def direction_for(n):
-    return st.one_of(
-        st.lists(st.sampled_from([0.0, 1.0, -1.0, 0.5, -0.0]), min_size=n, max_size=n).filter(any).map(np.array),
-        st.lists(any_float, min_size=n, max_size=n).map(np.array),
-        st.just(np.zeros(n)), st.just(np.ones(n + 1)), st.just(np.ones((n, 1))), anything,
-    )
+def good_direction(n):
+    return st.lists(st.sampled_from([0.0, 1.0, -1.0, 0.5, -0.0, 2.0]), min_size=n, max_size=n).filter(any).map(np.array)
+
+
+def bad_direction(n):
+    return st.one_of(st.lists(any_float, min_size=n, max_size=n).map(np.array), st.just(np.zeros(n)),
+                     st.just(np.ones(n + 1)), st.just(np.ones((n, 1))), st.just(np.full(n, 1e308)), anything)
 
 
 def _synthesis_nan_ok(value):
     return isinstance(value, dict) and value.get("converged") is False
 
 
+SYNTH_SYSTEMS = st.sampled_from(["heisenberg", "heisenberg", "unicycle", "martinet", "chained", "three-sphere"])
+
+
 @fuzz_settings(40)
-@given(st.sampled_from(["heisenberg", "heisenberg", "unicycle", "martinet", "chained", "three-sphere"]), st.data())
+@given(SYNTH_SYSTEMS, st.data())
 def test_synthesize(name, data):
+    args = Args(data)
     n = len(SYSTEMS[name][0])
-    x0 = data.draw(point_for(name))
-    direction = data.draw(direction_for(n))
-    size = data.draw(st.one_of(st.sampled_from([1e-3, 1e-2, -1e-3, 0.1]), any_float, odd_scalar))
-    kw = data.draw(st.fixed_dictionaries({}, optional={
-        "refine": st.sampled_from([True, False, 0, "no", None]),
-        "tol": st.one_of(st.sampled_from([1e-9, 1e-6, 0.0, -1.0, 1e-300, 2.0]), odd_scalar),
-        "max_iter": positive_ints((1, 5, 25)),
-        "max_depth": positive_ints((2, 3, 6)),
-        "method": st.sampled_from(["brackets", "optimal", "other", "", None, 1]),
-        "segments": positive_ints((4, 8, 12)),
-        "params": params_for(name),
-    }))
+    system = system_arg(args, name)
+    x0 = args.arg(good_point(name), bad_point(name))
+    direction = args.arg(good_direction(n), bad_direction(n))
+    size = args.arg(st.sampled_from([1e-3, 1e-2, -1e-3, 0.05, 1e-4]), st.one_of(any_float, odd_scalar))
+    kw = args.optional({
+        "refine": (st.booleans(), st.sampled_from([0, "no", None])),
+        "tol": (st.sampled_from([1e-9, 1e-6]), st.one_of(st.sampled_from([0.0, -1.0, 1e-300, 2.0]), odd_scalar)),
+        "max_iter": (st.sampled_from([1, 5, 25]), positive_ints()),
+        "max_depth": (st.sampled_from([3, 4, 6]), positive_ints()),
+        "method": (st.sampled_from(["brackets", "brackets", "optimal"]), st.sampled_from(["other", "", None, 1])),
+        "segments": (st.sampled_from([4, 8, 12]), positive_ints()),
+        "params": (good_params(name), bad_params(name)),
+    })
 
     def call():
-        s = lc.load_system(name)
-        r = lc.synthesize(s, x0, direction, size, **kw)
+        r = lc.synthesize(make_system(system), x0, direction, size, **kw)
         return {"converged": r.converged, "final": r.final, "target": r.target, "error_after": r.error_after,
                 "amplitudes": r.amplitudes, "coefficients": r.coefficients, "durations": np.asarray(r.stroke.durations),
                 "controls": np.asarray(r.stroke.controls)}
 
-    _call(_label("synthesize", system=name, x0=x0, direction=direction, size=size, **kw), call,
+    _call(_label("synthesize", system=system, x0=x0, direction=direction, size=size, **kw), call,
           nan_ok=_synthesis_nan_ok)
 
 
 @fuzz_settings(30)
 @given(st.sampled_from(["heisenberg", "unicycle", "martinet", "chained"]), st.data())
 def test_steer(name, data):
-    x0 = data.draw(point_for(name))
-    target = data.draw(point_for(name))
-    kw = data.draw(st.fixed_dictionaries({}, optional={
-        "max_step": st.one_of(st.sampled_from([0.05, 0.1, 0.0, -0.1, 1e-9, 1e-300, 1e300]), odd_scalar),
-        "max_amplitude": st.one_of(st.sampled_from([0.5, 0.0, -1.0, 1e300]), odd_scalar),
-        "tol": st.one_of(st.sampled_from([1e-8, 0.0, 1e-300, 1.0]), odd_scalar),
-        "max_steps": positive_ints((1, 10, 500)),
-        "method": st.sampled_from(["brackets", "other", None]),
-    }))
+    args = Args(data)
+    system = system_arg(args, name)
+    x0 = args.arg(good_point(name), bad_point(name))
+    target = args.arg(good_point(name), bad_point(name))
+    kw = args.optional({
+        "max_step": (st.sampled_from([0.05, 0.1, 0.2]), st.one_of(st.sampled_from([0.0, -0.1, 1e-9, 1e-300, 1e300]), odd_scalar)),
+        "max_amplitude": (st.sampled_from([0.5, 0.2]), st.one_of(st.sampled_from([0.0, -1.0, 1e300]), odd_scalar)),
+        "tol": (st.sampled_from([1e-8, 1e-6]), st.one_of(st.sampled_from([0.0, 1e-300, 1.0]), odd_scalar)),
+        "max_steps": (st.sampled_from([10, 100, 500]), positive_ints()),
+        "method": (st.sampled_from(["brackets"]), st.sampled_from(["other", None])),
+        "params": (good_params(name), bad_params(name)),
+    })
 
     def call():
-        s = lc.load_system(name)
-        r = lc.steer(s, x0, target, **kw)
+        r = lc.steer(make_system(system), x0, target, **kw)
         return {"converged": r.converged, "final": r.final, "target": r.target, "states": r.states,
                 "trajectory": r.trajectory, "durations": np.asarray(r.stroke.durations)}
 
-    _call(_label("steer", system=name, x0=x0, target=target, **kw), call, nan_ok=_synthesis_nan_ok)
+    _call(_label("steer", system=system, x0=x0, target=target, **kw), call, nan_ok=_synthesis_nan_ok)
 
 
-def axis_values():
+AXIS_RANGES = {"L1": (0.5, 2.0), "L2": (0.5, 2.0), "y": (0.3, 3.0), "alpha_m": (-1.0, 1.0), "alpha_p": (-1.0, 1.0),
+               "a": (0.02, 0.2), "mu": (0.1, 5.0), "r": (0.002, 0.05)}
+
+
+def good_over(name):
+    """1 or 2 axes over state variables or parameters, inside the validity, 1 to 8 points each."""
+    states, _, params = SYSTEMS[name]
+    def axis(key):
+        lo, hi = AXIS_RANGES.get(key, (-1.0, 1.0)) if not (key == "y" and name != "purcell-wall-linearized") else (-1.0, 1.0)
+        return st.tuples(st.floats(lo, hi), st.floats(lo, hi), st.integers(1, 8)).map(lambda t: np.linspace(*t))
+    return st.lists(st.sampled_from((*states, *params)), min_size=1, max_size=2, unique=True).flatmap(
+        lambda ks: st.fixed_dictionaries({k: axis(k) for k in ks}))
+
+
+def bad_axis():
     return st.one_of(
-        st.tuples(st.floats(-1, 1), st.floats(-1, 1), st.integers(1, 6)).map(lambda t: np.linspace(*t)),
-        st.lists(st.floats(-1, 1), min_size=1, max_size=5),
         st.sampled_from([np.zeros(0), np.array([np.nan, 0.0]), np.array([np.inf]), np.zeros((2, 2)), 1.0, "0:1",
-                         range(10**8), np.array([1e308, -1e308]), [0.0, 0.0], [1, "a"], None]),
+                         range(10**8), np.array([1e308, -1e308]), [0.0, 0.0], [1, "a"], None, np.zeros(10**7)]),
         odd_scalar,
     )
 
 
-def over_for(name):
+def bad_over(name):
     states, _, params = SYSTEMS[name]
     keys = st.one_of(st.sampled_from((*states, *params)), st.sampled_from(["amplitude", "q", ""]), st.text(max_size=3))
-    return st.one_of(st.dictionaries(st.sampled_from(states), axis_values(), min_size=1, max_size=2),
-                     st.dictionaries(keys, axis_values(), min_size=0, max_size=4), anything)
+    return st.one_of(st.dictionaries(st.sampled_from(states), bad_axis(), min_size=1, max_size=2),
+                     st.dictionaries(keys, st.one_of(bad_axis(), st.just(np.linspace(0, 1, 3))), min_size=0, max_size=4),
+                     st.just({k: np.linspace(0, 1, 3000) for k in states[:3]}), anything)
 
 
 def _masked_nan_ok(value):
@@ -473,63 +607,75 @@ def _masked_nan_ok(value):
 @fuzz_settings(40)
 @given(system_names, st.data())
 def test_sweep(name, data):
-    over = data.draw(over_for(name))
-    at = data.draw(point_for(name))
-    params = data.draw(params_for(name))
-    kw = data.draw(st.fixed_dictionaries({}, optional={
-        "depth": st.one_of(st.none(), positive_ints((1, 2, 3))),
-        "max_depth": positive_ints((2, 3, 6)),
-        "tol": st.one_of(st.none(), any_float),
-        "executor": st.sampled_from([None, "auto", "threads", "processes", "", 0]),
-        "chunk_size": st.one_of(st.none(), positive_ints((1, 7, 1000))),
-        "stroke": st.sampled_from(["commutator", "callable", "bad"]),
-    }))
+    args = Args(data)
+    fields = SYSTEMS[name][1]
+    system = system_arg(args, name)
+    over = args.arg(good_over(name), bad_over(name))
+    at = args.arg(good_point(name, exclude=over if isinstance(over, dict) else ()), bad_point(name))
+    stroke = data.draw(st.sampled_from([None, None, "commutator", "callable"]))
+    kw = args.optional({
+        "params": (good_params(name), bad_params(name)),
+        "max_depth": (st.sampled_from([2, 3, 6]), positive_ints()),
+        "executor": (st.sampled_from([None]), st.sampled_from(["threads", "processes", "", 0, "auto"])),
+        "chunk_size": (st.sampled_from([None, 1, 7, 1000]), positive_ints()),
+    })
+    if stroke is None:
+        kw.update(args.optional({"depth": (st.one_of(st.none(), st.integers(1, 3)), positive_ints()),
+                                 "tol": (st.sampled_from([None, 1e-8]), st.one_of(any_float, odd_scalar))}))
+    elif args.bad():
+        kw["depth"] = 2
     kw.setdefault("executor", None)
 
     def call():
-        s = lc.load_system(name)
+        s = make_system(system)
         extra = dict(kw)
-        if "stroke" in extra:
-            kind = extra.pop("stroke")
-            f = SYSTEMS[name][1]
-            extra["stroke"] = {"commutator": lc.commutator_stroke(s, f"[{f[0]},{f[1]}]", 0.1),
-                               "callable": lambda amplitude: lc.commutator_stroke(s, f"[{f[0]},{f[1]}]", amplitude),
-                               "bad": "[f,g]"}[kind]
-        r = lc.sweep(s, over, at=at, params=params, progress=False, **extra)
+        if stroke is not None:
+            f = f"[{fields[0]},{fields[1]}]"
+            base = lc.load_system(name)
+            extra["stroke"] = (lc.commutator_stroke(base, f, 0.1) if stroke == "commutator"
+                               else lambda amplitude=0.1: lc.commutator_stroke(base, f, amplitude))
+        r = lc.sweep(s, over, at=at, progress=False, **extra)
         return {k: np.asarray(v) for k, v in r.data.items()}
 
-    _call(_label("sweep", system=name, over=over, at=at, params=params, **kw), call, nan_ok=_masked_nan_ok)
+    _call(_label("sweep", system=system, over=over, at=at, stroke=stroke, **kw), call, nan_ok=_masked_nan_ok)
 
 
 def _locus_summary(r):
     values = np.asarray(r.values, float)
     return {"points": [(dict(p.coordinates), p.state, p.value) for p in r.points], "n_points": len(r.points),
-            "invalid": int(r.invalid_points), "all_values_nan": bool(values.size and np.all(np.isnan(values))),
-            "values_finite_or_nan": bool(np.all(np.isfinite(values) | np.isnan(values)))}
+            "invalid": int(r.invalid_points), "values_finite_or_nan": bool(np.all(np.isfinite(values) | np.isnan(values)))}
+
+
+def _locus_nan_ok(value):
+    """The measure is NaN at invalid points by design; the located points must be finite."""
+    return isinstance(value, dict) and value["values_finite_or_nan"] and all(
+        all(math.isfinite(v) for v in c.values()) and np.all(np.isfinite(state)) and math.isfinite(val)
+        for c, state, val in value["points"])
+
+
+LEAST_DEPTH = {"chained": 3, "purcell-wall-linearized": 3}
 
 
 @fuzz_settings(40)
 @given(system_names, st.data())
 def test_singular_locus(name, data):
-    over = data.draw(over_for(name))
-    at = data.draw(point_for(name))
-    params = data.draw(params_for(name))
-    depth = data.draw(positive_ints((2, 3) if name in ("chained", "purcell-wall-linearized") else (1, 2, 3)))
-    kw = data.draw(st.fixed_dictionaries({}, optional={
-        "tol": st.one_of(st.none(), any_float),
-        "measure": st.sampled_from(["auto", "det", "svd", "other", None]),
-        "xtol": st.one_of(st.sampled_from([1e-14, 1e-3, 0.0, -1.0]), odd_scalar),
-        "extra_depth": positive_ints((0, 1, 3)),
-    }))
+    args = Args(data)
+    system = system_arg(args, name)
+    over = args.arg(good_over(name).map(lambda d: dict(list(d.items())[:1]) if data.draw(st.booleans()) else d),
+                    bad_over(name))
+    at = args.arg(good_point(name, exclude=over if isinstance(over, dict) else ()), bad_point(name))
+    least = LEAST_DEPTH.get(name, 2)
+    depth = args.arg(st.sampled_from([least, least + 1] if name != "purcell-wall-linearized" else [least]),
+                     positive_ints())
+    kw = args.optional({
+        "params": (good_params(name), bad_params(name)),
+        "tol": (st.sampled_from([None, 1e-8]), st.one_of(any_float, odd_scalar)),
+        "measure": (st.sampled_from(["auto", "det", "svd"]), st.sampled_from(["other", None, 1])),
+        "xtol": (st.sampled_from([1e-14, 1e-8]), st.one_of(st.sampled_from([0.0, -1.0, 1.0]), odd_scalar)),
+        "extra_depth": (st.sampled_from([0, 1, 2]), positive_ints()),
+    })
 
     def call():
-        s = lc.load_system(name)
-        return _locus_summary(lc.singular_locus(s, over, at=at, params=params, depth=depth, **kw))
+        return _locus_summary(lc.singular_locus(make_system(system), over, at=at, depth=depth, **kw))
 
-    def nan_ok(value):  # the values at invalid points are NaN by design; located points must be finite
-        return isinstance(value, dict) and all(
-            all(math.isfinite(v) for v in c.values()) and np.all(np.isfinite(st_)) and math.isfinite(val)
-            for c, st_, val in value["points"]) and value["values_finite_or_nan"]
-
-    _call(_label("singular_locus", system=name, over=over, at=at, params=params, depth=depth, **kw), call,
-          nan_ok=nan_ok)
+    _call(_label("singular_locus", system=system, over=over, at=at, depth=depth, **kw), call, nan_ok=_locus_nan_ok)

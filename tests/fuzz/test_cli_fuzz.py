@@ -199,7 +199,7 @@ def _run(argv, files=None):
     with tempfile.TemporaryDirectory(prefix="lcfuzz-") as tmp:
         _prepare(Path(tmp), files or {})
         out = run_cli(argv, cwd=Path(tmp))
-    check_cli(out)
+        check_cli(out)
 
 
 # ---------------------------------------------------------------------------------------------------------
