@@ -11,6 +11,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from ._budget import check as check_budget
 from ._errors import BudgetError, InvalidInputError, SimulationError, ValidityError
 from ._stroke import Stroke
 from ._checks import check_int, check_system, unit_interval
@@ -27,7 +28,7 @@ __all__ = [
     "RTOL_MIN",
     "DEFAULT_MAX_STEPS",
     "STEPS_PER_RADIAN",
-    "MAX_DENSE_VALUES",
+    "GRID_COPIES",
 ]
 
 WATCH_POINTS = 8
@@ -62,8 +63,8 @@ at the stroke's start state; the estimate being a lower bound, a run can still e
 then a :class:`SimulationError` naming ``max_steps`` (after at most a few integrations of the failing segment).
 """
 
-MAX_DENSE_VALUES = 50_000_000
-"""Budget of dense-output numbers ``N·(K·G + 1)·n`` (400 MB of float64); above it ``dense`` is refused."""
+GRID_COPIES = 3
+"""Copies of the watch grid a call holds at once (CasADi's output, its NumPy reshaping, the dense trajectory)."""
 
 _CACHE_SIZE = 16
 
@@ -297,8 +298,9 @@ def simulate(
         Absolute tolerance, in ``(0, 1)``.
     dense : bool or int
         Return the trajectory at ``G`` points per segment (``True``:
-        :data:`WATCH_POINTS`; an int: that many), within the budget of
-        :data:`MAX_DENSE_VALUES` numbers.
+        :data:`WATCH_POINTS`; an int: that many). The watch grid
+        (``N·(K·G + 1)·n`` numbers, :data:`GRID_COPIES` copies) is held to
+        the ``bytes`` budget of :func:`liecontrol.budget`.
     jit : bool, default False
         Compile the right-hand side to native code with the system's C
         compiler (about 1.5 s once per model and machine, cached on disk;
@@ -323,9 +325,9 @@ def simulate(
         outside ``(0, 1)``, ``max_steps`` not an integer ``>= 1``.
     BudgetError
         When a segment's estimated work is above ``max_steps`` steps per
-        watch interval, or the dense output above :data:`MAX_DENSE_VALUES`
-        (before any integration; raise ``max_steps``, shorten the segments or
-        ask for fewer dense points).
+        watch interval, or the watch grid above the ``bytes`` budget (before
+        any integration; raise ``max_steps``, shorten the segments, ask for
+        fewer dense points, or raise the budget).
     ValidityError
         When the start state, or the state along the way, violates a validity
         condition of the system (checked at ``G`` points per segment, the
@@ -366,13 +368,11 @@ def simulate(
     if pmat.shape[1] == 1:
         pmat = np.repeat(pmat, N, axis=1)
     K = strokes[0].n_segments
-    if dense and N * (K * int(points) + 1) * n > MAX_DENSE_VALUES:
-        values = N * (K * int(points) + 1) * n
-        raise BudgetError(
-            f"`dense` = {points} points per segment gives {values:.3g} numbers ({N} run(s) × {K} segments × {n} "
-            f"coordinates), above the budget of {MAX_DENSE_VALUES:.3g}; ask for fewer points or fewer runs",
-            estimate=float(values), budget=float(MAX_DENSE_VALUES),
-        )
+    check_budget(
+        "bytes", GRID_COPIES * 8.0 * N * (K * int(points) + 1) * n,
+        f"the watch grid of {N} run(s) × {K} segment(s) × {points} point(s) per segment × {n} coordinates",
+        "ask for fewer `dense` points or fewer runs per call",
+    )
     system.evaluator.values(system.field_names, pts, pmat)  # the initial states must be valid (raises ValidityError)
 
     sim = simulator(system, rtol, atol, int(points), jit, max_steps)

@@ -109,7 +109,10 @@ The chain itself is small (about 800·N SX operations with 24 nodes), but the qu
 chain is bracket-generating at depth 3, so its rank test builds brackets of depth ≤ 3 of ``N − 1`` fields,
 ``m + m(m − 1)/2 + (m³ − m)/3`` Hall words (``m = N − 1``: 506 words for ``N = 12``), each an expression that
 grows with the fields. Measured peak memory of ``liecontrol rank nlink-wall`` (24 nodes): 0.16 GB (N = 4),
-0.50 GB (6), 1.5 GB (8), 3.8 GB (10, 130 s); :func:`rank_memory_estimate` fits them.
+0.50 GB (6), 1.5 GB (8), 3.8 GB (10, 130 s); :func:`rank_memory_estimate` fits them. (The rank test's own
+``instructions`` budget of :func:`liecontrol.budget` now refuses ``N ≥ 9`` at depth 3, after building a few
+levels to measure their growth: 5–13 s. This budget refuses before anything is built, and also bounds what
+is not a rank test.)
 """
 
 MAX_NODES = 256

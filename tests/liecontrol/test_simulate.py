@@ -201,7 +201,14 @@ def test_step_budget_exhausted_at_run_time_names_it():
     np.testing.assert_allclose(end, [np.sin(tau), 1 - np.cos(tau), tau], atol=1e-4)
 
 
-def test_dense_output_budget():
+def test_dense_output_is_held_to_the_bytes_budget():
+    """``dense = 10⁸`` points of 3 coordinates are 2.4 GB per copy, above the default 1 GiB: refused before work."""
     h = lc.load_system("heisenberg")
-    with pytest.raises(lc.BudgetError, match="`dense`"):
-        simulate(h, Stroke([1.0], [[1.0, 0.0]], ("f", "g")), [0, 0, 0], dense=10**8)
+    stroke = Stroke([1.0], [[1.0, 0.0]], ("f", "g"))
+    with pytest.raises(lc.BudgetError, match="`dense` points") as info:
+        simulate(h, stroke, [0, 0, 0], dense=10**8)
+    assert info.value.estimate == pytest.approx(lc._simulate.GRID_COPIES * 8 * (10**8 + 1) * 3)
+    with lc.budget(bytes=1e4):  # 3 copies of 201 numbers of 3 coordinates are 14 472 bytes
+        with pytest.raises(lc.BudgetError, match="bytes"):
+            simulate(h, stroke, [0, 0, 0], dense=200)
+        simulate(h, stroke, [0, 0, 0], dense=100)
