@@ -81,7 +81,7 @@ class WordError(InvalidInputError):
 
 
 class ParameterError(InvalidInputError):
-    """A model parameter is unknown or has a non-finite value."""
+    """A model parameter is unknown, has a non-finite value, or fails a condition on the parameters."""
 
 
 class UnknownSystemError(InvalidInputError, LookupError):

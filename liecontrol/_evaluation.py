@@ -499,9 +499,12 @@ class Evaluator:
             if bad.any():
                 i, j = np.argwhere(bad)[0]
                 name, (_, text) = list(self._validity.items())[j]
+                value = validity[i, j]
+                verdict = (f"is {value:.6g}, it must be > 0" if np.isfinite(value)
+                           else "cannot be evaluated at this state (not a finite number)")
                 raise ValidityError(
                     f"the state {self.format_point(pts[i])} is outside the validity of model {self._name!r}: "
-                    f"condition {name!r} ({text}) is {validity[i, j]:.6g}, it must be > 0"
+                    f"condition {name!r} ({text}) {verdict}"
                     + (f" ({int(bad.any(axis=1).sum())} of {pts.shape[0]} points fail)" if pts.shape[0] > 1 else "")
                 )
         finite = np.isfinite(values).all(axis=tuple(range(1, values.ndim)))

@@ -233,19 +233,23 @@ def _nlink_wall(N: int = 4, **kwargs) -> DriftlessSystem:
     return nlink(N, "wall", **kwargs)
 
 
-def _with_signature(fn, template):
-    """Give a thin wrapper the keyword signature of ``template`` (so options are listed)."""
+def _with_signature(fn, template, law):
+    """Give a thin wrapper the keyword signature of ``template`` (so options are listed), without the drag-law
+    parameters its law ``law`` does not have (``ratio`` near a wall; ``r``, the thickness, is kept everywhere)."""
     import inspect
 
-    params = [p for p in inspect.signature(template).parameters.values() if p.name != "drag"]
+    own = inspect.signature(fn).parameters
+    refused = {"r", "mu", "ratio"} - set(drag_law(law).parameters()) - {"r"}
+    params = [own[p.name] if p.name in own else p  # the wrapper's own defaults (nlink-*: N=4)
+              for p in inspect.signature(template).parameters.values() if p.name != "drag" and p.name not in refused]
     fn.__signature__ = inspect.Signature(params)
     return fn
 
 
-for _fn in (purcell_wall, purcell_wall_linearized, purcell_free):
-    _with_signature(_fn, purcell)
-for _fn in (_nlink_free, _nlink_wall):
-    _with_signature(_fn, nlink)
+for _fn, _law in ((purcell_wall, "wall"), (purcell_wall_linearized, "wall-linearized"), (purcell_free, "free")):
+    _with_signature(_fn, purcell, _law)
+for _fn, _law in ((_nlink_free, "free"), (_nlink_wall, "wall")):
+    _with_signature(_fn, nlink, _law)
 
 PURCELL_WALL = SystemPlugin(purcell_wall, "Purcell three-link swimmer near a wall, exact log drag law (KBPF 1975)")
 PURCELL_WALL_LINEARIZED = SystemPlugin(

@@ -214,7 +214,7 @@ def test_one_system_in_detail_and_as_json(capsys):
 def test_unknown_param_lists_parameters_and_builder_options_once(capsys):
     code, _, err = run(capsys, "rank", "purcell-wall", "--param", "foo=1")
     assert code == 2 and err.count("\n") == 1
-    assert "parameters: L_m, L_0, L_p, r, mu; builder options: L, lam, ratio, nodes" in err
+    assert "parameters: L_m, L_0, L_p, r, mu; builder options: L, lam, nodes, max_nodes" in err  # no ratio near a wall
     assert "name" not in err.split("builder options:")[1]
 
 
