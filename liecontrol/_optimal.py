@@ -145,7 +145,8 @@ def optimal_stroke(
         ``|u_i| ≤ b_i``; needed by ``cost="time"``.
     margin : float, optional
         Every validity condition of the system must stay ≥ ``margin`` along the path (for swimmers: the clearance
-        condition of the wall). Default 0 when the system declares validity conditions.
+        condition of the wall). Default ``VALIDITY_FLOOR`` (1e-6) when the system declares validity conditions:
+        the conditions are strict, and an optimum touching one is kept that far inside.
     durations : {"equal", "free"}, default "equal"
         Equal segments of total time ``total_time``, or one free duration per segment (their sum is
         ``total_time`` except for ``cost="time"``). For ``"length"`` free durations give constant speed.

@@ -14,7 +14,12 @@ from ._errors import InvalidInputError, ValidityError
 from ._optimal_problem import COSTS, ProblemShape, state_conditions
 from ._system import DriftlessSystem
 
-__all__ = ["OptimalSpec", "DEFAULT_SUBSTEPS", "actuated_coordinates"]
+__all__ = ["OptimalSpec", "DEFAULT_SUBSTEPS", "VALIDITY_FLOOR", "actuated_coordinates"]
+
+VALIDITY_FLOOR = 1e-6
+"""The margin of the validity conditions when none is given: the conditions are strict (``> 0``), and an optimum
+that touches one (links that touch, a swimmer that touches the wall) is kept this far inside, more than IPOPT's
+relaxation of its bounds (about 1e-8), so that the stroke it returns simulates without leaving the model."""
 
 DEFAULT_SUBSTEPS = 4
 """Runge–Kutta steps per segment of gaits (strokes choose theirs from the start); results are re-simulated."""
@@ -167,7 +172,7 @@ class OptimalSpec:
                 )
         has_validity = bool(state_conditions(system))
         if margin is None:
-            mg = 0.0
+            mg = VALIDITY_FLOOR if has_validity else 0.0
         else:
             mg = check_positive(margin, "margin", allow_zero=True)
             if not has_validity:

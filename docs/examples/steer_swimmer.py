@@ -1,12 +1,15 @@
 """Move the Purcell swimmer 0.5 L further from the wall and end parallel to it again.
 
 Run with ``python docs/examples/steer_swimmer.py [--out DIR]``; writes ``steer_swimmer.png`` (the swimmer at a
-few instants, the midpoint's path and the wall) and prints the steering summary, then solves the same move as one
-optimal stroke of 12 segments (``liecontrol.optimal_stroke``, what ``steer(..., method="optimal")`` does) and
-prints both strokes' lengths ∫|u| dt and the largest joint angle each uses. Without joint limits the optimal stroke
-swings the outer links by more than π (through the central link): a model of links that may cross. With limits
-(``bounds={"alpha_m": (-1.5, 1.5), ...}``) one 12-segment stroke cannot move the swimmer this far; the optimiser
-says so (``converged=False``) and more segments are needed. The test suite runs this script.
+few instants, the midpoint's path and the wall) and prints the steering summary, the stroke's length ∫|u| dt and
+the largest joint angle it uses. The test suite runs this script.
+
+Why repeated syntheses and not one optimal stroke: a single 12-segment optimal stroke for this move
+(``liecontrol.optimal_stroke(swimmer, start, goal, segments=12)``) swings an outer link by more than 3 rad, so
+that the outer links cross each other, which the model refuses (its validity condition ``links_apart``): the
+re-simulated stroke leaves the model, and the optimiser says so (``converged=False``). Joint limits that keep the
+links apart (``bounds={"alpha_m": (-1.5, 1.5), "alpha_p": (-1.5, 1.5)}``) leave too little room for one stroke of
+12 segments to move this far. Steering moves in short gaits that stay well inside.
 """
 
 import argparse
@@ -50,16 +53,10 @@ def main(argv=None) -> int:
           f"segments, T = {result.stroke.total_time:g}, closed: {result.stroke.is_closed()}")
     for s in syntheses.values():
         print("  ", s.summary())
-    optimal = lc.optimal_stroke(swimmer, start, goal, segments=12, substeps=3)
-    lengths = {
-        "steer (repeated syntheses)": result.stroke.durations @ np.linalg.norm(result.stroke.controls, axis=1),
-        "one optimal stroke": optimal.length,
-    }
-    print(f"optimal stroke: {optimal.summary()}")
-    paths = {"steer (repeated syntheses)": traj_of(swimmer, result.stroke, start),
-             "one optimal stroke": traj_of(swimmer, optimal.stroke, start)}
-    for name, value in lengths.items():
-        print(f"  {name}: length ∫|u| dt = {value:.4g}, largest |joint angle| {np.abs(paths[name][:, 3:]).max():.3g} rad")
+    stroke = result.stroke
+    length = stroke.durations @ np.linalg.norm(stroke.controls, axis=1)
+    path = traj_of(swimmer, stroke, start)
+    print(f"stroke length ∫|u| dt = {length:.4g}, largest |joint angle| {np.abs(path[:, 3:]).max():.3g} rad")
     fig, (ax, ay) = plt.subplots(1, 2, figsize=(11, 4), gridspec_kw={"width_ratios": [1.2, 1]})
     traj, times = result.trajectory, result.times
     for j, i in enumerate(np.linspace(0, len(traj) - 1, 5).astype(int)):
