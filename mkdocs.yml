@@ -21,6 +21,7 @@ nav:
   - Reference:
       - Architecture: architecture.md
       - Command line: cli.md
+      - Limits and errors: limits.md
       - Python API: api.md
       - Report JSON schema: report-schema.md
   - The paper:
