@@ -13,7 +13,7 @@ import numpy as np
 from ._bases import hall_level
 from ._budget import Budget, check, explained, rank_bytes, using, witt_count
 from ._checks import check_system, positive_int, unit_interval
-from ._errors import InvalidInputError
+from ._errors import InvalidInputError, not_converged
 from ._system import DriftlessSystem
 from ._words import parse_word, word_depth
 
@@ -331,6 +331,12 @@ def rank_test(
         depths is built then. ``purcell-wall`` at ``depth=7`` (about 1.5e7
         instructions) or any system at ``depth=100`` are refused.
 
+    Warns
+    -----
+    ConvergenceWarning
+        With ``exact=True``, when neither an exact nor an interval proof
+        applies (decision ``"uncertified"``, the numeric rank).
+
     Notes
     -----
     The numeric rank is scale-aware. Let ``s`` be the largest norm of all
@@ -457,6 +463,8 @@ def _exact_rank_test(
     if decision.decision == "certified":
         return dataclasses.replace(report, close=False, close_reason="", decision="certified",
                                    certificate=decision.certificate + numeric_note)
+    not_converged(f"rank_test(exact=True) could not certify the rank at this point: {decision.certificate}; the "
+                  "report's decision is 'uncertified' (the numeric rank)", stacklevel=4)
     return dataclasses.replace(report, decision="uncertified", certificate=decision.certificate)
 
 

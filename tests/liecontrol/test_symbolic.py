@@ -438,7 +438,8 @@ def test_rank_deficit_of_a_transcendental_system_is_not_certified():
     """[f, g] = g identically (an involutive distribution with exp): the 3×3 minor is exactly 0."""
     s = ca.SX.sym("s", 3)
     system = DriftlessSystem(s, {"f": ca.vertcat(1, 0, 0), "g": ca.vertcat(0, ca.exp(s[0]), 0)})
-    rep = rank_test(system, [0.1, 0.2, 0.3], max_depth=3, exact=True)
+    with pytest.warns(lc.ConvergenceWarning, match="could not certify the rank"):  # a failed certificate is loud
+        rep = rank_test(system, [0.1, 0.2, 0.3], max_depth=3, exact=True)
     assert rep.decision == "uncertified" and rep.rank == 2
     assert "rank ≥ 2 is certified" in rep.certificate
     ok, text = certify_minor(system, ["f", "g", "[f,g]"], [0, 1, 2], np.array([0.1, 0.2, 0.3]), {})
