@@ -554,7 +554,18 @@ DOCUMENTED_ERRORS = _documented()
 
 
 # --------------------------------------------------------------------------------------------------------
-# hypothesis profiles
+# hypothesis profiles and drawing
+
+
+def chance(draw, p):
+    """True with probability about ``p`` (a power of 1/2 at or above it): all of ``log2(1/p)`` booleans true.
+
+    Booleans, because hypothesis draws integers with a bias to small values (``integers(0, 999) >= 900`` is true
+    about 4 % of the time, not 10 %); like booleans, this shrinks towards False.
+    """
+    from hypothesis import strategies as st
+
+    return all(draw(st.booleans()) for _ in range(max(1, math.floor(math.log2(1 / p) + 1e-9))))
 
 
 def fuzz_settings(ci_examples: int, long_examples: int | None = None) -> Any:

@@ -31,7 +31,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import liecontrol as lc
-from tests.fuzz._harness import check_api, failure, fuzz_settings, run_isolated
+from tests.fuzz._harness import chance, check_api, failure, fuzz_settings, run_isolated
 
 SYSTEMS = {
     "heisenberg": (("x", "y", "z"), ("f", "g"), ()),
@@ -139,16 +139,16 @@ def params_for(name):
 class Args:
     """Draws the arguments of one call, each well-formed or, at the case's rate, malformed.
 
-    Rates: 0 (every argument well-formed: the computation runs), 15 (now and then one malformed argument among
-    valid ones), 50 (chaos).  Drawing shrinks towards well-formed arguments.
+    Rates: 0 (every argument well-formed: the computation runs), 1/8 (now and then one malformed argument among
+    valid ones), 1/2 (chaos).  Drawing shrinks towards well-formed arguments.
     """
 
     def __init__(self, data):
         self.data = data
-        self.rate = data.draw(st.sampled_from([0, 0, 0, 15, 15, 50]))
+        self.rate = data.draw(st.sampled_from([0, 0, 0, 0.125, 0.125, 0.5]))
 
     def bad(self):
-        return self.data.draw(st.integers(0, 99)) >= 100 - self.rate
+        return self.rate > 0 and chance(self.data.draw, self.rate)
 
     def arg(self, good, bad):
         return self.data.draw(bad if self.bad() else good)
@@ -248,7 +248,7 @@ def test_load_system(data):
     args = Args(data)
     name = args.arg(st.sampled_from(sorted(lc.available_systems())), st.one_of(st.text(max_size=8), odd_scalar))
     opts = OPTIONS.get(name, ()) if isinstance(name, str) else ()
-    good = GOOD_OPTIONS.get(name, {})
+    good = GOOD_OPTIONS.get(name, {}) if isinstance(name, str) else {}
     bad_values = st.one_of(st.sampled_from([0, 1, 2, 3, 4, 12, 100000, -1, 0.5, 1.2, 3.9, 1e-9, 1e300, float("nan"),
                                             float("inf"), -0.0, 2.0, 2.5]), odd_scalar)
     params = {}

@@ -32,7 +32,7 @@ from pathlib import Path
 from hypothesis import given
 from hypothesis import strategies as st
 
-from tests.fuzz._harness import check_cli, fuzz_settings, run_cli
+from tests.fuzz._harness import chance, check_cli, fuzz_settings, run_cli
 
 # ---------------------------------------------------------------------------------------------------------
 # the systems, as the command line names them
@@ -50,8 +50,9 @@ SYSTEMS = {
 """name -> (state names, field names, parameter names, builder options)."""
 
 CHEAP = ("heisenberg", "unicycle", "martinet", "chained", "three-sphere")
-SYMBOLIC = ("heisenberg", "unicycle", "martinet", "chained")
-"""Systems whose closed forms take well under a second (three-sphere's solve of a 4 x 4 system takes long)."""
+SYMBOLIC = ("heisenberg", "unicycle", "martinet", "chained", "three-sphere")
+"""Systems whose closed forms take seconds at most; three-sphere's (the solve of a 4 x 4 system) only with a
+``--timeout`` below the case's budget (the default is 60 s)."""
 EXPENSIVE = ("purcell-wall-linearized",)
 
 BAD_SYSTEMS = ["", "nope", "Heisenberg", "heisenberg ", " heisenberg", "héisenberg", "heisen\u200bberg", "../heisenberg",
@@ -253,13 +254,13 @@ def good_assignments(draw, table, max_parts=3):
 class Case:
     """Draws the parts of one command line; a part is malformed with the probability of the case's mode.
 
-    Modes: clean (every part well-formed: the computation runs), one (now and then a malformed part: the
+    Modes: clean (every part well-formed: the computation runs), one (one part in eight malformed: the
     validation of one option among valid others), chaos (half the parts malformed).
     """
 
     def __init__(self, draw, allow_expensive=True):
         self.draw = draw
-        self.rate = draw(st.sampled_from([0, 0, 0, 12, 12, 50]))
+        self.rate = draw(st.sampled_from([0, 0, 0, 0.125, 0.125, 0.5]))
         pool = [*CHEAP, *CHEAP, *CHEAP] + ([*EXPENSIVE] if allow_expensive else [])
         if self.bad():
             self.name = draw(st.one_of(st.sampled_from(BAD_SYSTEMS), junk))
@@ -270,14 +271,14 @@ class Case:
         self.groups: list[list[str]] = []
 
     def bad(self):
-        return self.draw(st.integers(0, 99)) >= 100 - self.rate  # shrinks towards well-formed parts
+        return self.rate > 0 and chance(self.draw, self.rate)
 
     def part(self, good, bad):
         """Draw from ``bad`` at the case's rate, else from ``good``."""
         return self.draw(bad if self.bad() else good)
 
     def maybe(self, p=0.5):
-        return self.draw(st.integers(0, 999)) >= 1000 - round(1000 * p)  # shrinks towards leaving parts out
+        return chance(self.draw, p)
 
     def add(self, tokens):
         self.groups.append(list(tokens))
@@ -346,7 +347,7 @@ def rank_argv(draw):
             c.add(["--closed-form"])
         c.option("--keep", st.sampled_from(c.states), st.one_of(junk, st.sampled_from(["ell=log(2*y)", "ell=", "=y", "y,y",
                                                                                           "ell=1/0", "q"])))
-        if c.maybe(0.3):
+        if c.maybe(0.3) or c.name == "three-sphere":
             c.option("--timeout", st.sampled_from(["5", "2"]), st.sampled_from(["-1", "nan", "inf", "1e-9", "abc"]))
     return c.argv("rank")
 
@@ -373,7 +374,7 @@ def brackets_argv(draw):
             c.option("--keep", good, st.one_of(st.sampled_from(KEEP_EXPRESSIONS), junk))
         if c.maybe(0.3):
             c.add(["--det"])
-        if c.maybe(0.3):
+        if c.maybe(0.3) or c.name == "three-sphere":
             c.option("--timeout", st.sampled_from(["5", "2"]), st.sampled_from(["-1", "nan", "inf", "1e-9", "1e300", "abc"]))
         if c.maybe(0.3):
             bad = assignments(names(c.states), st.one_of(number, st.sampled_from(
