@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 
+from ._checks import check_system
 from ._errors import InvalidInputError
 from ._system import DriftlessSystem
 from ._words import Tree, Word, parse_word
@@ -60,7 +61,11 @@ class Stroke:
             raise InvalidInputError(f"`durations` must be positive and finite, got {d}")
         if not np.all(np.isfinite(u)):
             raise InvalidInputError("`controls` must be finite")
-        names = tuple(self.inputs) if self.inputs else tuple(f"u{i + 1}" for i in range(u.shape[1]))
+        inputs = self.inputs
+        if inputs is not None and (isinstance(inputs, str) or not isinstance(inputs, (Sequence, np.ndarray))
+                                   or not all(isinstance(s, str) for s in inputs)):
+            raise InvalidInputError(f"`inputs` must be a sequence of input names (strings), got {inputs!r}")
+        names = tuple(inputs) if inputs else tuple(f"u{i + 1}" for i in range(u.shape[1]))
         if len(names) != u.shape[1]:
             raise InvalidInputError(f"`inputs` names {len(names)} inputs but the controls have {u.shape[1]} columns")
         d.setflags(write=False)
@@ -259,6 +264,7 @@ def commutator_stroke(system: DriftlessSystem, word: Word, amplitude: float) -> 
     -------
     Stroke
     """
+    check_system(system)
     tree = parse_word(word, system.field_names)
     try:
         a = float(amplitude)

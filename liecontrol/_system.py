@@ -21,7 +21,7 @@ from ._definition import (
     parameter_conditions,
     symbol_column,
 )
-from ._errors import InvalidInputError, ParameterError, SystemDefinitionError
+from ._errors import InvalidInputError, ParameterError, SystemDefinitionError, WordError
 from ._evaluation import Evaluator
 from ._threads import SYMBOLIC_LOCK
 from ._words import Word, parse_word
@@ -530,7 +530,13 @@ class DriftlessSystem:
             True when one word was given.
         """
         single = isinstance(words, (str, tuple))
-        seq = (words,) if single else tuple(words)
+        try:
+            seq = (words,) if single else tuple(words)
+        except TypeError:
+            raise WordError(
+                f"`words` must be a word (a string such as '[f,g]', or a tuple) or a sequence of words, got "
+                f"{type(words).__name__}"
+            ) from None
         if not seq:
             raise InvalidInputError("`words` is empty; give a word such as '[f,g]' or a list of words")
         return self._evaluator.canonical(seq), single
@@ -579,9 +585,9 @@ class DriftlessSystem:
         ParameterError
             On unknown names, non-finite values or arrays of inconsistent lengths.
         """
+        if params is not None and not isinstance(params, Mapping):
+            raise ParameterError(f"`params` must be a mapping name -> value, got {type(params).__name__}")
         if not params:
-            if params is not None and not isinstance(params, Mapping):
-                raise ParameterError("`params` must be a mapping name -> value")
             values = tuple(self._param_defaults[p] for p in self._param_names)
             cached = self._default_pmat  # (values, matrix); copies may change the defaults
             if cached is None or cached[0] != values:

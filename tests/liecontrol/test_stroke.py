@@ -130,3 +130,19 @@ def test_commutator_leading_term_and_order_for_the_hall_basis(name, system, x0, 
         if remainder.max() > 1e-11:
             slope = np.polyfit(np.log(eps), np.log(remainder), 1)[0]
             assert slope > k + 1 - 0.25, (word, slope)
+
+
+def test_type_confusion_is_a_clear_error():
+    """Found by tests/fuzz: a complex number as inputs, a non-system, a non-iterable word list and an array as
+    params raised TypeError, AttributeError or numpy's 'truth value of an array is ambiguous'."""
+    import liecontrol as lc
+
+    with pytest.raises(lc.InvalidInputError, match="`inputs` must be a sequence of input names"):
+        lc.Stroke([1.0], [[0.1, 0.0]], inputs=1j)
+    with pytest.raises(lc.InvalidInputError, match="system"):
+        lc.commutator_stroke("unicycle", "[f,g]", 0.1)
+    uni = lc.load_system("unicycle")
+    with pytest.raises(lc.WordError, match="`words` must be a word"):
+        uni.evaluate(1j, [0, 0, 0])
+    with pytest.raises(lc.ParameterError, match="`params` must be a mapping"):
+        uni.evaluate("[drive,turn]", [0, 0, 0], np.array([]))
