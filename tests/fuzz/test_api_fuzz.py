@@ -18,6 +18,8 @@ points they mark invalid).  Every call runs in a child forked from the test proc
 limit is a failure naming its arguments.  Failures are raised as classes named after their cause, so that
 hypothesis reports distinct bugs separately.
 
+``test_found_by_fuzzing`` keeps the minimal failing calls hypothesis found as fixed cases of the same property.
+
 Profiles (``fuzz_settings``): derandomized fixed examples by default and with ``CI=true`` (no shrinking on
 CI), ``LIECONTROL_FUZZ=long`` for ten times as many random ones, ``LIECONTROL_FUZZ_EXAMPLES=N`` per test.
 """
@@ -27,6 +29,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -209,8 +212,8 @@ def positive_ints(good=(1, 2, 3)):
 # helpers
 
 
-def _call(label, fn, *, nan_ok=None, allowed=None):
-    out = run_isolated(fn, label, record_warnings=True)
+def _call(label, fn, *, nan_ok=None, allowed=None, timeout=None):
+    out = run_isolated(fn, label, record_warnings=True, timeout=timeout)
     check_api(out, allowed, nan_ok=nan_ok)
     return out
 
@@ -226,6 +229,40 @@ def _label(func, **kw):
 def _rank_summary(report):
     return {"rank": report.rank, "growth": report.growth_vector, "values": report.values,
             "singular_values": report.singular_values, "word_values": report.word_values, "point": report.point}
+
+
+# ---------------------------------------------------------------------------------------------------------
+# minimal failures hypothesis found, kept as fixed cases of the same property
+
+
+def _heisenberg():
+    return lc.load_system("heisenberg")
+
+
+FOUND = [
+    pytest.param(lambda: lc.load_system(np.array(1.0)), id="load_system-array-name"),
+    pytest.param(lambda: lc.load_system("purcell-wall", L_p=1j), id="load_system-complex-length"),
+    pytest.param(lambda: lc.load_system("purcell-wall", L_m="x"), id="load_system-string-length"),
+    pytest.param(lambda: lc.load_system("purcell-wall", L_p=np.array([1.0, 2.0])), id="load_system-array-length"),
+    pytest.param(lambda: len(lc.hall_basis(10**20, 7)), id="hall_basis-1e20-generators"),
+    pytest.param(lambda: len(lc.hall_basis(1, 10**9)), id="hall_basis-one-generator-depth-1e9"),
+    pytest.param(lambda: lc.parse_word("f", 3), id="parse_word-names-int"),
+    pytest.param(lambda: lc.parse_word("g", [1, 2]), id="parse_word-names-not-strings"),
+    pytest.param(lambda: lc.Stroke(1j, [[1.0, 0.0]]), id="Stroke-complex-durations"),
+    pytest.param(lambda: lc.Stroke("abc", [[1.0, 0.0]]), id="Stroke-string-durations"),
+    pytest.param(lambda: lc.predict("heisenberg", lc.commutator_stroke(_heisenberg(), "[f,g]", 0.1)),
+                 id="predict-name-for-system"),
+    pytest.param(lambda: lc.simulate(_heisenberg(), None), id="simulate-stroke-None"),
+    pytest.param(lambda: lc.singular_locus(lc.load_system("martinet"), {"y": np.array([0.5]), "q": np.array(1.0)}, depth=2),
+                 id="singular_locus-0d-axis"),
+    pytest.param(lambda: lc.sweep(_heisenberg(), {"x": range(10**8)}, executor=None, progress=False).size,
+                 id="sweep-range-axis"),
+]
+
+
+@pytest.mark.parametrize("call", FOUND)
+def test_found_by_fuzzing(call, request):
+    _call(request.node.callspec.id, call, timeout=10)
 
 
 # ---------------------------------------------------------------------------------------------------------

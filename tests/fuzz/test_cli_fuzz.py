@@ -7,7 +7,7 @@ negative, zero, conflicting, builder options), strokes (JSON files of wrong shap
 durations, not JSON at all), grids (``--vary`` with 0, 1 or huge counts, reversed ranges, unknown names),
 options (``--depth``, ``--size``, ``--max-step``, ``--timeout``, ``--tol``, ``--format``, ``-o`` into missing
 directories...).  Cheap systems (heisenberg, unicycle, martinet, chained, three-sphere) carry most cases, the
-wall-linearized Purcell swimmer a few; the mix leans to input validation.
+Purcell swimmers near a wall a few; the mix leans to input validation.
 
 Property, for every command line (``tests/fuzz/_harness.py``, :func:`cli_problem`): ``liecontrol.cli.main``
 returns an exit status in {0, 2, 3}, within the per-case time budget (``LIECONTROL_FUZZ_TIMEOUT``, 20 s) and
@@ -17,6 +17,9 @@ created in the case's directory; on 3 the result printed and one ``liecontrol: e
 in a child forked from the test process, in its own temporary directory, so that a case breaking a limit is a
 failure naming its argv.  Failures are raised as classes named after their cause, so that hypothesis reports
 distinct bugs separately (``report_multiple_bugs``).
+
+``test_found_by_fuzzing`` keeps the minimal failing command lines hypothesis found as fixed cases of the same
+property (separate from the generated examples, which a failing explicit example would stop).
 
 Profiles: by default (and with ``CI=true``) each test runs a fixed, derandomized set of examples, the whole
 module about a minute on two cores; ``LIECONTROL_FUZZ=long`` runs ten times as many random examples with the
@@ -29,6 +32,7 @@ import json
 import tempfile
 from pathlib import Path
 
+import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -47,13 +51,14 @@ SYSTEMS = {
     "purcell-wall-linearized": (("x", "y", "theta", "alpha_m", "alpha_p"), ("h_m", "h_p"),
                                 ("L_m", "L_0", "L_p", "r", "mu"), ("L", "lam", "ratio", "nodes")),
 }
+SYSTEMS["purcell-wall"] = SYSTEMS["purcell-wall-linearized"]
 """name -> (state names, field names, parameter names, builder options)."""
 
 CHEAP = ("heisenberg", "unicycle", "martinet", "chained", "three-sphere")
 SYMBOLIC = ("heisenberg", "unicycle", "martinet", "chained", "three-sphere")
 """Systems whose closed forms take seconds at most; three-sphere's (the solve of a 4 x 4 system) only with a
 ``--timeout`` below the case's budget (the default is 60 s)."""
-EXPENSIVE = ("purcell-wall-linearized",)
+EXPENSIVE = ("purcell-wall-linearized", "purcell-wall")
 
 BAD_SYSTEMS = ["", "nope", "Heisenberg", "heisenberg ", " heisenberg", "héisenberg", "heisen\u200bberg", "../heisenberg",
                "purcell", "chained-4", "-", "--", "systems", "💥"]
@@ -226,6 +231,7 @@ GOOD_AT = {
     "purcell-wall-linearized": {"x": _ANY, "y": _range(0.3, 3.0), "theta": _range(-0.3, 0.3),
                                 "alpha_m": _range(-1.2, 1.2), "alpha_p": _range(-1.2, 1.2)},
 }
+GOOD_AT["purcell-wall"] = GOOD_AT["purcell-wall-linearized"]
 """Coordinates, mostly inside each model's validity."""
 
 GOOD_PARAM = {
@@ -235,6 +241,7 @@ GOOD_PARAM = {
                                 "L_m": _range(0.5, 2.0), "L_p": _range(0.5, 2.0), "lam": _range(0.5, 2.0),
                                 "L": _range(0.5, 2.0)},
 }
+GOOD_PARAM["purcell-wall"] = GOOD_PARAM["purcell-wall-linearized"]
 """Parameters and builder options, mostly meaningful values."""
 
 
@@ -519,7 +526,7 @@ def sweep_argv(draw):
     return c.argv("sweep")
 
 
-LOCUS_DEPTH = {"chained": 3, "purcell-wall-linearized": 3}
+LOCUS_DEPTH = {"chained": 3, "purcell-wall-linearized": 3, "purcell-wall": 3}
 """The least depth whose Hall basis has as many words as states (2 for the three-state systems)."""
 
 
@@ -645,4 +652,25 @@ def test_optimize(argv):
 def test_loose_tokens(argv):
     if "paper" in argv and not {"-h", "--help"} & set(argv) and "-o" in argv:
         argv = [t for t in argv if t != "paper"]  # reproducing a paper is minutes of work, not a fuzz case
+    _run(argv)
+
+
+# ---------------------------------------------------------------------------------------------------------
+# minimal failures hypothesis found, kept as fixed cases of the same property
+
+
+FOUND = [
+    # exit 3 with nothing printed: the closed form that failed its check is not shown (and the parameter `a`
+    # doubles as the new symbol of --at x=a)
+    pytest.param(["brackets", "three-sphere", "--word", "h1", "--at", "x=a", "--closed-form"], id="closed-form-exit-3-no-result"),
+    # exit 2, but the --figures directory was created before the arguments were checked
+    pytest.param(["optimize", "heisenberg", "--to", "z=0.1", "--figures", "figs", "--segments", "0"], id="optimize-figures-dir-left"),
+    # exit 1: ValueError (NaN axis limits) drawing the figures
+    pytest.param(["optimize", "three-sphere", "--at", "L2=3", "--to", "L1=-0.1", "--segments", "4", "--substeps", "1",
+                  "--figures", "figs"], id="optimize-figures-nan-limits"),
+]
+
+
+@pytest.mark.parametrize("argv", FOUND)
+def test_found_by_fuzzing(argv):
     _run(argv)
