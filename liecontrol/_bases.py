@@ -37,6 +37,7 @@ __all__ = ["witt_dimension", "lyndon_basis", "hall_basis", "hall_level"]
 def _check_generators(generators: object) -> list[str]:
     if isinstance(generators, numbers.Integral) and not isinstance(generators, bool):
         m = positive_int(generators, "generators")
+        check("words", m, f"{m} generators", "use fewer generators")
         return [f"X{i}" for i in range(1, m + 1)]
     if isinstance(generators, str) or not isinstance(generators, Sequence):
         raise InvalidInputError(
@@ -229,10 +230,12 @@ def lyndon_basis(
     >>> lyndon_basis(["a", "b"], 3)
     ['a', 'b', '[a,b]', '[a,[a,b]]', '[[a,b],b]']
     """
-    names = _check_generators(generators)
-    depth = positive_int(depth, "depth")
     with using(budget):
+        names = _check_generators(generators)
+        depth = positive_int(depth, "depth")
         _check_words(names, depth, "Lyndon")
+    if len(names) == 1:  # one generator: no brackets at all, whatever the depth
+        depth = 1
     return list(_lyndon_formatted(tuple(names), depth))
 
 
@@ -274,10 +277,12 @@ def hall_basis(
     >>> hall_basis(["a", "b"], 3)
     ['a', 'b', '[a,b]', '[a,[a,b]]', '[b,[a,b]]']
     """
-    names = _check_generators(generators)
-    depth = positive_int(depth, "depth")
     with using(budget):
+        names = _check_generators(generators)
+        depth = positive_int(depth, "depth")
         _check_words(names, depth, "Hall")
+    if len(names) == 1:  # one generator: no brackets at all, whatever the depth
+        depth = 1
     return [w for k in range(1, depth + 1) for w in hall_level(tuple(names), k)]
 
 

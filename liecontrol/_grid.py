@@ -118,6 +118,24 @@ def stroke_keywords(stroke: Callable[..., Any]) -> tuple[set[str], bool]:
     return names, any(p.kind == p.VAR_KEYWORD for p in sig.parameters.values())
 
 
+def _axis_length(raw: Any) -> int:
+    """The number of values of an axis as given (1 for a scalar or an object without a length)."""
+    try:
+        return len(raw)
+    except TypeError:
+        return 1
+
+
+def _check_grid_size(system: DriftlessSystem, over: Mapping[str, Any], result_bytes: int, chunk_size: int,
+                     chunk_bytes: int, what: str) -> None:
+    """The ``bytes`` budget of the grid, from the axes' lengths as given (``range(10**8)`` is not converted)."""
+    shape = [_axis_length(raw) for raw in over.values()]
+    npts = math.prod(shape)
+    per_point = grid_bytes(system.dimension, len(system.param_names), len(over), result_bytes)
+    check("bytes", npts * per_point + min(npts, chunk_size) * chunk_bytes,
+          f"{what} of {' × '.join(map(str, shape))} = {npts} points ({per_point} bytes a point)", "use fewer points")
+
+
 def parse_grid(
     system: DriftlessSystem,
     over: Any,
@@ -183,6 +201,7 @@ def parse_grid(
     if not 1 <= len(over) <= max_axes:
         raise InvalidInputError(f"`over` must have 1 to {max_axes} axes, got {len(over)}")
     keywords, any_keyword = stroke_keywords(stroke) if stroke is not None else (set(), False)
+    _check_grid_size(system, over, result_bytes, chunk_size, chunk_bytes, what)  # before any axis is converted
     axes: OrderedDict[str, np.ndarray] = OrderedDict()
     kinds: dict[str, str] = {}
     for name, raw in over.items():

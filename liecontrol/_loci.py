@@ -318,6 +318,14 @@ def check_locus_work(
     return estimate
 
 
+def _axis_length(raw: Any) -> int:
+    """The number of values of an axis as given (1 for a scalar, which the grid then refuses)."""
+    try:
+        return len(raw)
+    except TypeError:
+        return 1
+
+
 def singular_locus(
     system: DriftlessSystem,
     over: Mapping[str, Any],
@@ -438,8 +446,7 @@ def singular_locus(
     work_v = check_positive(max_work, "max_work", what="operations, e.g. 2e9")
     strict_v = bool(strict)
     if isinstance(over, Mapping):  # the work is bounded before the grid is allocated
-        check_locus_work([len(v) if hasattr(v, "__len__") else 1 for v in over.values()], refine=refine_v,
-                           max_work=work_v)
+        check_locus_work([_axis_length(v) for v in over.values()], refine=refine_v, max_work=work_v)
     grid = parse_grid(system, over, at, params, max_axes=2)
     tol_v = DEFAULT_TOL if tol is None else unit_interval(tol, "tol", " (a relative tolerance, e.g. 1e-8)")
     try:

@@ -99,6 +99,11 @@ def system_plugin(name: str) -> SystemPlugin:
         If no system has that name; the message lists the registered ones.
     """
     eps = _entry_points()
+    if not isinstance(name, str):
+        raise UnknownSystemError(
+            f"a system is named by a string, got {type(name).__name__}; the registered systems are: "
+            f"{', '.join(sorted(eps)) or '(none)'}"
+        )
     if name not in eps:
         raise UnknownSystemError(
             f"unknown system {name!r}; the registered systems are: {', '.join(sorted(eps)) or '(none)'}"

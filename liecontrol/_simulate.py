@@ -247,7 +247,7 @@ def simulator(
 
 
 def _strokes(system: DriftlessSystem, stroke: Stroke | Sequence[Stroke]) -> list[Stroke]:
-    items = [stroke] if isinstance(stroke, Stroke) else list(stroke)
+    items = [stroke] if isinstance(stroke, Stroke) else list(stroke) if isinstance(stroke, (Sequence, np.ndarray)) else []
     if not items or not all(isinstance(s, Stroke) for s in items):
         raise InvalidInputError("`stroke` must be a Stroke or a non-empty sequence of Strokes")
     k = items[0].n_segments

@@ -44,7 +44,12 @@ class Stroke:
     inputs: tuple[str, ...] = field(default=())
 
     def __post_init__(self) -> None:
-        d = np.array(self.durations, dtype=float).reshape(-1)
+        try:
+            if np.iscomplexobj(self.durations):
+                raise TypeError
+            d = np.array(self.durations, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            raise InvalidInputError(f"`durations` must be an array of positive numbers, got {self.durations!r}") from None
         try:
             u = np.array(self.controls, dtype=float)
         except (TypeError, ValueError):
@@ -203,6 +208,7 @@ class Stroke:
         ----------
         system : DriftlessSystem
         """
+        check_system(system)
         if self.n_inputs != system.n_inputs:
             raise InvalidInputError(
                 f"the stroke has {self.n_inputs} inputs but {system.name!r} has {system.n_inputs} fields "

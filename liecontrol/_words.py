@@ -118,7 +118,11 @@ def parse_word(word: Word, names: Iterable[str] | None = None) -> Tree:
             f"got {type(word).__name__}"
         )
     if names is not None:
+        if isinstance(names, str) or not isinstance(names, Iterable):
+            raise WordError(f"`names` must be a sequence of field names (strings), got {names!r}")
         allowed = list(names)
+        if not all(isinstance(n, str) for n in allowed):
+            raise WordError(f"`names` must be a sequence of field names (strings), got {allowed!r}")
         unknown = sorted(set(word_letters(tree)) - set(allowed))
         if unknown:
             raise WordError(

@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from .._bases import hall_basis
-from .._errors import InvalidInputError
+from .._errors import ConvergenceError, InvalidInputError
 from .._rank import rank_test
 from .._registry import load_system
 from .common import (DEFAULT_TIMEOUT_TEXT, NOT_CONVERGED, UsageError, closed_form_options, common_options, emit,
@@ -190,7 +190,7 @@ def _keep_items(
     return names, named
 
 
-def _closed_form_brackets(args: argparse.Namespace) -> None:
+def _closed_form_brackets(args: argparse.Namespace) -> int:
     from ..report import CLOSED_FORMS_SCHEMA, compute_section, mentioned_names
     from ..symbolic import SimplificationTimeout, SymbolicError, apply_parametrisation
 
@@ -258,6 +258,11 @@ def _closed_form_brackets(args: argparse.Namespace) -> None:
         ) from None
     except SymbolicError as exc:
         raise UsageError(f"--closed-form: {exc}") from None
+    except ConvergenceError as exc:  # printed as a section that says so, then exit status 3
+        from ..report import ClosedFormSection
+
+        section = ClosedFormSection(system.name, state_names, tuple(words), tuple(keep_text), None, "failed-check",
+                                    str(exc), tuple(defaults))
     if args.format == "json":
         from ..report import dumps
 
@@ -269,13 +274,16 @@ def _closed_form_brackets(args: argparse.Namespace) -> None:
               args.output)
     else:
         emit("\n".join([f"closed forms of brackets of {system.name!r}", *section.text_lines()]), args.output)
+    if section.status == "failed-check":
+        print(f"liecontrol: error: --closed-form: {section.message}", file=sys.stderr)
+        return NOT_CONVERGED
+    return 0
 
 
-def _cmd_brackets(args: argparse.Namespace) -> None:
+def _cmd_brackets(args: argparse.Namespace) -> int | None:
     _closed_form_flags(args, det=True)
     if args.closed_form:
-        _closed_form_brackets(args)
-        return
+        return _closed_form_brackets(args)
     system, point = system_and_point(args)
     words = args.word or hall_basis(list(system.field_names), args.depth)
     values = np.atleast_2d(system.evaluate(list(words), point))

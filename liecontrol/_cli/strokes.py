@@ -219,12 +219,13 @@ def _cmd_optimize(args: argparse.Namespace) -> int:
     if args.cost == "time" and args.input_bound is None:
         raise UsageError("--cost time needs --input-bound (without bounds on the inputs no time is minimal)")
     bounds = _bounds(args.bound, system)
-    if args.figures:
+    if args.figures:  # checked now, created only once there is something to write
         folder = Path(args.figures)
-        try:
-            folder.mkdir(parents=True, exist_ok=True)
-        except OSError as exc:
-            raise UsageError(f"--figures: cannot create {args.figures!r}: {exc.strerror or exc}") from None
+        if folder.exists() and not folder.is_dir():
+            raise UsageError(f"--figures: {args.figures!r} exists and is not a directory")
+        if not folder.exists() and not folder.absolute().parent.is_dir():
+            raise UsageError(f"--figures: cannot create {args.figures!r}: the directory "
+                             f"{str(folder.absolute().parent)!r} does not exist")
     if args.format == "html" or args.figures:  # fail before the optimisation
         try:
             import matplotlib  # noqa: F401
@@ -246,7 +247,9 @@ def _cmd_optimize(args: argparse.Namespace) -> int:
         text = optimal_report(system, result, fmt=args.format)
         if args.figures:
             try:
-                for name, png in optimal_figures(system, result).items():
+                figures = optimal_figures(system, result)
+                folder.mkdir(parents=True, exist_ok=True)
+                for name, png in figures.items():
                     (folder / f"{name}.png").write_bytes(png)
             except OSError as exc:
                 raise UsageError(f"--figures: cannot write to {args.figures!r}: {exc.strerror or exc}") from None

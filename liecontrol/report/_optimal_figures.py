@@ -133,6 +133,13 @@ def shape_path_figure(
     i, j, actuated = shape_coordinates(system, x0, trajectory, params)
     names = system.state_names
     path = trajectory[:, [i, j]]
+    path = path[np.isfinite(path).all(axis=1)]  # a path that failed to simulate ends in NaN
+    if not len(path):
+        fig = new_figure(6.4, 5.2)
+        ax = fig.add_subplot()
+        ax.text(0.5, 0.5, "no finite path to draw", ha="center", va="center", transform=ax.transAxes)
+        ax.set_axis_off()
+        return to_data_uri(fig), "the path is not finite (the stroke could not be simulated)"
     lo, hi = path.min(axis=0), path.max(axis=0)
     span = float(max((hi - lo).max(), 1e-6))
     pad = 0.35 * span

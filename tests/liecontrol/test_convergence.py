@@ -51,10 +51,11 @@ def test_a_closed_form_that_could_not_be_checked_warns(uncheckable):
 
 
 def test_brackets_closed_form_that_fails_its_check_exits_3(capsys, unverifiable):
-    code, out, err = run(capsys, "brackets", "heisenberg", "--closed-form", "--word", "[f,g]")
-    assert code == 3 and out == ""
-    lines = err.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("liecontrol: error: the closed form failed its numeric check")
+    for fmt in ("text", "markdown", "json", "latex"):  # the section that says so is printed, then status 3
+        code, out, err = run(capsys, "brackets", "heisenberg", "--closed-form", "--word", "[f,g]", "--format", fmt)
+        assert code == 3 and "failed its numeric check" in out, fmt
+        lines = err.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith("liecontrol: error: --closed-form: the closed form failed")
 
 
 def test_brackets_closed_form_unchecked_is_printed_and_exits_3(capsys, uncheckable):
