@@ -195,6 +195,17 @@ def _check_words(names: list[str], depth: int, kind: str) -> None:
           "lower the depth")
 
 
+def _checked(generators: object, depth: object, budget: Budget | Mapping[str, float] | None,
+             kind: str) -> tuple[list[str], int]:
+    """The generators' names and the depth of a basis, checked against the budget; one generator: depth 1 (there
+    are no brackets at all)."""
+    with using(budget):
+        names = _check_generators(generators)
+        depth = positive_int(depth, "depth")
+        _check_words(names, depth, kind)
+    return names, (1 if len(names) == 1 else depth)
+
+
 def lyndon_basis(
     generators: Sequence[str] | int, depth: int, *, budget: Budget | Mapping[str, float] | None = None
 ) -> list[str]:
@@ -230,12 +241,7 @@ def lyndon_basis(
     >>> lyndon_basis(["a", "b"], 3)
     ['a', 'b', '[a,b]', '[a,[a,b]]', '[[a,b],b]']
     """
-    with using(budget):
-        names = _check_generators(generators)
-        depth = positive_int(depth, "depth")
-        _check_words(names, depth, "Lyndon")
-    if len(names) == 1:  # one generator: no brackets at all, whatever the depth
-        depth = 1
+    names, depth = _checked(generators, depth, budget, "Lyndon")
     return list(_lyndon_formatted(tuple(names), depth))
 
 
@@ -277,12 +283,7 @@ def hall_basis(
     >>> hall_basis(["a", "b"], 3)
     ['a', 'b', '[a,b]', '[a,[a,b]]', '[b,[a,b]]']
     """
-    with using(budget):
-        names = _check_generators(generators)
-        depth = positive_int(depth, "depth")
-        _check_words(names, depth, "Hall")
-    if len(names) == 1:  # one generator: no brackets at all, whatever the depth
-        depth = 1
+    names, depth = _checked(generators, depth, budget, "Hall")
     return [w for k in range(1, depth + 1) for w in hall_level(tuple(names), k)]
 
 

@@ -47,3 +47,20 @@ def central_jacobian(fun: Callable[[np.ndarray], np.ndarray], x: np.ndarray, h: 
         e[i] = h
         cols.append((fun(x + e) - fun(x - e)) / (2 * h))
     return np.column_stack(cols)
+
+
+def run_cli(capsys, *argv: str) -> tuple[int, str, str]:
+    """``liecontrol.cli.main(argv)``: (exit status, stdout, stderr)."""
+    from liecontrol.cli import main
+
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def one_error_line(err: str) -> str:
+    """The one ``liecontrol: error:`` line of a refused command (asserted: one line, no traceback)."""
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("liecontrol: error:"), err
+    assert "Traceback" not in err
+    return lines[0]

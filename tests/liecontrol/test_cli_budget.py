@@ -7,19 +7,8 @@ import numpy as np
 import pytest
 
 import liecontrol as lc
-from liecontrol.cli import main
-
-
-def run(capsys, *argv):
-    code = main(list(argv))
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
-def one_error_line(err: str) -> str:
-    lines = err.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("liecontrol: error:") and "Traceback" not in err, err
-    return lines[0]
+from tests.helpers import one_error_line
+from tests.helpers import run_cli as run
 
 
 def test_budget_option_lowers_and_raises_a_budget(capsys):

@@ -13,25 +13,13 @@ import re
 
 import pytest
 
-from liecontrol.cli import main
+from tests.helpers import one_error_line
+from tests.helpers import run_cli as run
 
 SYNTH = ["synthesize", "purcell-wall", "--direction", "1,0,0,0,0"]
 MISS = ["synthesize", "unicycle", "--direction", "0,1,0", "--size", "10"]
 STEER_SHORT = ["steer", "heisenberg", "--to", "z=1", "--max-step", "0.2", "--max-amplitude", "0.1", "--max-steps", "20",
                "--quiet"]
-
-
-def run(capsys, *argv):
-    code = main(list(argv))
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
-def one_error_line(err: str) -> str:
-    lines = err.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("liecontrol: error: "), err
-    assert "Traceback" not in err
-    return lines[0]
 
 
 @pytest.mark.parametrize(
