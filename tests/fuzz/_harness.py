@@ -42,7 +42,7 @@ CASE_TIMEOUT = float(os.environ.get("LIECONTROL_FUZZ_TIMEOUT", "20"))
 MEMORY_BYTES = int(float(os.environ.get("LIECONTROL_FUZZ_MEMORY_GB", "3")) * 2**30)
 """Address space a case may add to what the test process already has (``RLIMIT_AS`` of its child)."""
 
-TRACEBACK = re.compile(r"Traceback \(most recent call last\)|^\s+File \"", re.M)
+TRACEBACK = re.compile(r"Traceback \(most recent call last\)|^\s+File \"", re.MULTILINE)
 ERROR_PREFIX = "liecontrol: error:"
 WARNING_PREFIX = "liecontrol: warning:"
 
@@ -190,7 +190,7 @@ def _child(fn: Callable[[], Any], cwd: Path, capture: Path, memory: int, timeout
         os.chdir(cwd)
         _default_warnings()
         limit = _vm_bytes() + memory
-        soft, hard = resource.getrlimit(resource.RLIMIT_AS)
+        hard = resource.getrlimit(resource.RLIMIT_AS)[1]
         if hard == resource.RLIM_INFINITY or hard > limit:
             resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
         report: dict[str, Any] = {}
@@ -531,15 +531,12 @@ def api_problem(out: Outcome, allowed_errors: tuple[type, ...], *, nan_ok: Calla
 def check_api(out: Outcome, allowed_errors: tuple[type, ...] | None = None, *,
               nan_ok: Callable[[Any], bool] | None = None) -> None:
     """Raise a :func:`failure` when ``out`` breaks a property of :func:`api_problem`."""
-    import liecontrol as lc
-
     if allowed_errors is None:
         allowed_errors = DOCUMENTED_ERRORS
     problem = api_problem(out, allowed_errors, nan_ok=nan_ok)
     if problem is not None:
         cause, why = problem
         raise failure(cause, f"{why}\n{out.describe()}")
-    del lc
 
 
 def _documented() -> tuple[type, ...]:

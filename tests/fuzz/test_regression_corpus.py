@@ -62,7 +62,7 @@ def _assert_refused(out: Outcome, *names: str, budget: bool = False, quick: bool
         assert re.search(rf"(?<![\w-]){re.escape(name)}(?![\w])", line), (
             f"the error line does not name {name!r}: {line!r}\n{out.describe()}")
     if budget:
-        assert re.search("budget", line, re.I), f"not a budget message: {line!r}\n{out.describe()}"
+        assert re.search("budget", line, re.IGNORECASE), f"not a budget message: {line!r}\n{out.describe()}"
     if quick:
         assert out.elapsed <= QUICK, f"refused only after {out.elapsed:.1f} s (> {QUICK:g} s)\n{out.describe()}"
 
@@ -180,7 +180,7 @@ def test_thick_links_are_refused_or_warned():
     out = run_cli(["rank", "purcell-wall", "--param", "r=3.9"])
     check_cli(out, allowed=(0, 2))
     if out.value == 0:
-        assert re.search(r"slender", out.stderr, re.I), (
+        assert re.search(r"slender", out.stderr, re.IGNORECASE), (
             f"r = 3.9 (radius above the link length) accepted without a slenderness warning\n{out.describe()}")
     else:
         assert re.search(r"(?<!\w)r(?!\w)", _error_line(out)), out.describe()
