@@ -34,6 +34,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import liecontrol as lc
+import liecontrol.catalog  # noqa: F401 - lc.catalog (a non-system passed as the system)
 from tests.fuzz._harness import chance, check_api, failure, fuzz_settings, run_isolated
 
 SYSTEMS = {
