@@ -243,6 +243,13 @@ def _setup(system: DriftlessSystem, at: Any, params: Any, keep: Any, used: set[s
     for nm in state_names:
         if nm in mentioned and nm not in given:
             kept.setdefault(nm, names[nm])
+    # a parameter that a value mentions (at={"x": "a"}) and that is neither given nor kept takes its default
+    # there too, as it does in the fields (it stayed a free symbol of the value: the form mixed both meanings)
+    defaults = {nm: sp.Rational(*exact_rational(system.param_defaults[nm], nm).as_integer_ratio())
+                for nm in param_names if nm in mentioned and nm not in given and nm not in kept}
+    if defaults:
+        fixed = {names[nm]: v for nm, v in defaults.items()}
+        given = {k: e.xreplace(fixed) for k, e in given.items()}
     missing = [nm for nm in state_names if nm in used and nm not in given and nm not in kept]
     if missing:
         raise SymbolicError(

@@ -116,3 +116,17 @@ def test_library_warnings_become_one_line_each(capsys, monkeypatch):
     monkeypatch.setattr(cli_info, "rank_test", missed)
     code, out, err = run(capsys, "rank", "heisenberg")
     assert code == 3 and out and err == "liecontrol: error: missed by 3 %\n"
+
+
+def test_a_parameter_named_in_a_value_takes_its_default_there_too():
+    """Found by fuzzing: ``--at x=a`` on three-sphere (``a`` its sphere radius) left ``a`` a free symbol in x while
+    the fields used a's default, and the numeric check failed by 1.5e-3. The documented rule — a parameter neither
+    given nor kept takes its default — now holds in the values as well: x = a = 1/10, and the check passes."""
+    system = lc.load_system("three-sphere")
+    form = lc.closed_form(system, "h1", at={"x": "a", "L1": 1, "L2": 1})
+    assert form.verified is not None and form.verified < 1e-12
+    assert "a" not in form.symbols
+    reference = lc.closed_form(system, "h1", at={"x": system.param_defaults["a"], "L1": 1, "L2": 1})
+    assert form.expr == reference.expr
+    kept = lc.closed_form(system, "h1", at={"x": "a", "L1": 1, "L2": 1}, keep=["a"])  # kept: one symbol a
+    assert "a" in kept.symbols and kept.verified < 1e-12
