@@ -668,6 +668,9 @@ FOUND = [
     # exit 1: ValueError (NaN axis limits) drawing the figures
     pytest.param(["optimize", "three-sphere", "--at", "L2=3", "--to", "L1=-0.1", "--segments", "4", "--substeps", "1",
                   "--figures", "figs"], id="optimize-figures-nan-limits"),
+    # over the case's time budget: a tolerance that keeps the rank below full climbs to depth 6, which the
+    # instructions budget admits (27 s on two cores; depth 6 alone 20 s)
+    pytest.param(["rank", "purcell-wall-linearized", "--tol", "0.1"], id="rank-loose-tol-depth-6-slow"),
 ]
 
 
