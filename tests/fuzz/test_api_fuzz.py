@@ -5,7 +5,8 @@ wrong types, shapes, names; NaN, inf, -0, 1e308, 1e-300; huge sizes): ``load_sys
 options, ``hall_basis``, ``parse_word``, ``DriftlessSystem.evaluate`` and ``bracket``, ``rank_test``,
 ``Stroke`` and ``commutator_stroke``, ``simulate``, ``predict``, ``synthesize``, ``steer``, ``sweep`` and
 ``singular_locus``, on cheap systems (heisenberg, unicycle, martinet, chained, three-sphere; the
-wall-linearized Purcell swimmer now and then).
+wall-linearized Purcell swimmer now and then). Each argument is well-formed or, at a rate drawn per case,
+malformed (:class:`Args`), so that most calls reach the computation.
 
 Property, for every call (``tests/fuzz/_harness.py``, :func:`api_problem`): it returns, or raises an
 ``InvalidInputError`` subclass (bad input) or one of the documented computation errors (``SimulationError``,
@@ -13,8 +14,8 @@ Property, for every call (``tests/fuzz/_harness.py``, :func:`api_problem`): it r
 ``TypeError``, ``IndexError`` or ``ZeroDivisionError`` from inside, a CasADi ``RuntimeError``, a
 ``MemoryError``); within the per-case time and memory budget (``LIECONTROL_FUZZ_TIMEOUT``, 20 s;
 ``LIECONTROL_FUZZ_MEMORY_GB``, 3 GB of address space beyond the test process); and a result that claims
-success holds no NaN (a synthesis may carry one only when ``converged`` is False; sweeps and loci only at grid
-points they mark invalid).  Every call runs in a child forked from the test process, so that a call breaking a
+success holds no NaN or inf (a synthesis or steering may carry one only when ``converged`` is False; sweeps and
+loci only at grid points they mark invalid).  Every call runs in a child forked from the test process, so that a call breaking a
 limit is a failure naming its arguments.  Failures are raised as classes named after their cause, so that
 hypothesis reports distinct bugs separately.
 

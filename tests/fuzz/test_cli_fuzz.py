@@ -13,7 +13,8 @@ Property, for every command line (``tests/fuzz/_harness.py``, :func:`cli_problem
 returns an exit status in {0, 2, 3}, within the per-case time budget (``LIECONTROL_FUZZ_TIMEOUT``, 20 s) and
 memory budget (3 GB of address space beyond the test process, ``LIECONTROL_FUZZ_MEMORY_GB``); no traceback,
 no MemoryError; on 2 exactly one stderr line starting ``liecontrol: error:``, nothing on stdout and no file
-created in the case's directory; on 3 the result printed and one ``liecontrol: error:`` line.  Each case runs
+created in the case's directory; on 3 the result printed and one ``liecontrol: error:`` line, the last (before
+it only the command's one-line ``liecontrol: warning:`` notes); on 0 no error line.  Each case runs
 in a child forked from the test process, in its own temporary directory, so that a case breaking a limit is a
 failure naming its argv.  Failures are raised as classes named after their cause, so that hypothesis reports
 distinct bugs separately (``report_multiple_bugs``).
@@ -21,9 +22,10 @@ distinct bugs separately (``report_multiple_bugs``).
 ``test_found_by_fuzzing`` keeps the minimal failing command lines hypothesis found as fixed cases of the same
 property (separate from the generated examples, which a failing explicit example would stop).
 
-Profiles: by default (and with ``CI=true``) each test runs a fixed, derandomized set of examples, the whole
-module about a minute on two cores; ``LIECONTROL_FUZZ=long`` runs ten times as many random examples with the
-example database; ``LIECONTROL_FUZZ_EXAMPLES=N`` sets the number per test.
+Profiles (``fuzz_settings``): by default and with ``CI=true`` each test runs a fixed, derandomized set of
+examples (the module under a minute on two cores; ``CI=true`` does not shrink failures, so a failing run stays
+short); ``LIECONTROL_FUZZ=long`` runs ten times as many random examples with the example database;
+``LIECONTROL_FUZZ_EXAMPLES=N`` sets the number per test.
 """
 
 from __future__ import annotations
