@@ -39,6 +39,12 @@ import numpy as np
 CASE_TIMEOUT = float(os.environ.get("LIECONTROL_FUZZ_TIMEOUT", "20"))
 """Wall-clock budget of one case, in seconds."""
 
+WORK_BUDGET = os.environ.get("LIECONTROL_FUZZ_BUDGET", "instructions=2e6")
+"""The library's budget of work inside a case (``$LIECONTROL_BUDGET`` of the child, unless that is set): the
+default 1e7 SX instructions admits legitimate computations of tens of seconds (a depth-6 rank test of the
+swimmer, reached by ``rank purcell-wall-linearized --tol 0.1``), longer than :data:`CASE_TIMEOUT`; with 2e6
+they are refused by the budget, which is the bound this suite checks, instead of running out of time."""
+
 MEMORY_BYTES = int(float(os.environ.get("LIECONTROL_FUZZ_MEMORY_GB", "3")) * 2**30)
 """Address space a case may add to what the test process already has (``RLIMIT_AS`` of its child)."""
 
@@ -188,6 +194,7 @@ def _child(fn: Callable[[], Any], cwd: Path, capture: Path, memory: int, timeout
                                       write_through=True, errors="backslashreplace")
         sys.__stdout__, sys.__stderr__ = sys.stdout, sys.stderr
         os.chdir(cwd)
+        os.environ.setdefault("LIECONTROL_BUDGET", WORK_BUDGET)
         _default_warnings()
         limit = _vm_bytes() + memory
         hard = resource.getrlimit(resource.RLIMIT_AS)[1]
