@@ -31,7 +31,7 @@ from ._errors import InvalidInputError, ParameterError
 from ._system import DriftlessSystem
 from ._threads import SYMBOLIC_LOCK
 
-__all__ = ["Grid", "MAX_AXES", "parse_grid", "stroke_keywords", "evaluate_masked"]
+__all__ = ["Grid", "MAX_AXES", "parse_grid", "stroke_keywords", "evaluate_masked", "axis_length"]
 
 MAX_AXES = 3
 """Most axes a grid may have."""
@@ -118,7 +118,7 @@ def stroke_keywords(stroke: Callable[..., Any]) -> tuple[set[str], bool]:
     return names, any(p.kind == p.VAR_KEYWORD for p in sig.parameters.values())
 
 
-def _axis_length(raw: Any) -> int:
+def axis_length(raw: Any) -> int:
     """The number of values of an axis as given (1 for a scalar or an object without a length)."""
     try:
         return len(raw)
@@ -129,7 +129,7 @@ def _axis_length(raw: Any) -> int:
 def _check_grid_size(system: DriftlessSystem, over: Mapping[str, Any], result_bytes: int, chunk_size: int,
                      chunk_bytes: int, what: str) -> None:
     """The ``bytes`` budget of the grid, from the axes' lengths as given (``range(10**8)`` is not converted)."""
-    shape = [_axis_length(raw) for raw in over.values()]
+    shape = [axis_length(raw) for raw in over.values()]
     npts = math.prod(shape)
     per_point = grid_bytes(system.dimension, len(system.param_names), len(over), result_bytes)
     check("bytes", npts * per_point + min(npts, chunk_size) * chunk_bytes,

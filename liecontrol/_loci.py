@@ -14,7 +14,7 @@ import numpy as np
 from ._bases import hall_basis
 from ._checks import check_int, check_positive, check_system, positive_int, unit_interval
 from ._errors import BudgetError, InvalidInputError, ValidityError, not_converged
-from ._grid import evaluate_masked, parse_grid
+from ._grid import axis_length, evaluate_masked, parse_grid
 from ._loci_refine import DEFAULT_REFINE, LocusLine, describe, refine_lines
 from ._rank import DEFAULT_TOL, RankReport, rank_test
 from ._system import DriftlessSystem
@@ -318,14 +318,6 @@ def check_locus_work(
     return estimate
 
 
-def _axis_length(raw: Any) -> int:
-    """The number of values of an axis as given (1 for a scalar, which the grid then refuses)."""
-    try:
-        return len(raw)
-    except TypeError:
-        return 1
-
-
 def singular_locus(
     system: DriftlessSystem,
     over: Mapping[str, Any],
@@ -446,7 +438,7 @@ def singular_locus(
     work_v = check_positive(max_work, "max_work", what="operations, e.g. 2e9")
     strict_v = bool(strict)
     if isinstance(over, Mapping):  # the work is bounded before the grid is allocated
-        check_locus_work([_axis_length(v) for v in over.values()], refine=refine_v, max_work=work_v)
+        check_locus_work([axis_length(v) for v in over.values()], refine=refine_v, max_work=work_v)
     grid = parse_grid(system, over, at, params, max_axes=2)
     tol_v = DEFAULT_TOL if tol is None else unit_interval(tol, "tol", " (a relative tolerance, e.g. 1e-8)")
     try:

@@ -29,6 +29,7 @@ quadrature), is with ``q̇ = H u`` (``H = [−M⁻¹G; I]``) the quadratic form
 
 from __future__ import annotations
 
+import numbers
 import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -297,16 +298,6 @@ class _Link:
     side: int  # −1 left of the centre, 0 central, +1 right
 
 
-
-def _real(value: object, what: str) -> float:
-    """``value`` as a float, or a ParameterError naming ``what`` (not numpy's TypeError/ValueError)."""
-    if isinstance(value, (bool, str, bytes)) or np.ndim(value) != 0 or np.iscomplexobj(value):
-        raise ParameterError(f"`{what}` must hold real numbers, got {value!r}")
-    try:
-        return float(value)
-    except (TypeError, ValueError):
-        raise ParameterError(f"`{what}` must hold real numbers, got {value!r}") from None
-
 class LinkChain:
     """The resistive-force-theory model of a planar chain of ``N`` links.
 
@@ -400,12 +391,13 @@ class LinkChain:
         ]:
             if len(names) != size:
                 raise ParameterError(f"`{what}` must have {size} entries for {N} links, got {len(names)}")
-        defaults_l = [1.0] * N if lengths is None else [_real(v, "lengths") for v in lengths]
+        defaults_l = [1.0] * N if lengths is None else list(lengths)
         if len(defaults_l) != N:
             raise ParameterError(f"`lengths` must have {N} entries, got {len(defaults_l)}")
         for nm, v in zip(self.length_names, defaults_l):
-            if not np.isfinite(v) or v <= 0:
+            if isinstance(v, bool) or not isinstance(v, numbers.Real) or not np.isfinite(v) or v <= 0:
                 raise ParameterError(f"link length {nm} must be a positive number, got {v!r}")
+        defaults_l = [float(v) for v in defaults_l]
         law_defaults = self.drag.parameters()
         for key, value in dict(param_defaults or {}).items():
             if key not in law_defaults:

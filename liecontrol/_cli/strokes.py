@@ -10,10 +10,10 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from .._errors import ConvergenceWarning, OptionalDependencyError
+from .._errors import ConvergenceWarning
 from .._stroke import Stroke, commutator_stroke
 from .common import (NOT_CONVERGED, UsageError, assignments, common_options, emit, jit_option, number,
-                     system_and_point, vector, writable)
+                     require_matplotlib, system_and_point, vector, writable)
 
 __all__ = ["register"]
 
@@ -227,11 +227,7 @@ def _cmd_optimize(args: argparse.Namespace) -> int:
             raise UsageError(f"--figures: cannot create {args.figures!r}: the directory "
                              f"{str(folder.absolute().parent)!r} does not exist")
     if args.format == "html" or args.figures:  # fail before the optimisation
-        try:
-            import matplotlib  # noqa: F401
-        except ImportError:
-            raise OptionalDependencyError("--format html and --figures draw figures with matplotlib, which is not "
-                                          "installed", extra="plots") from None
+        require_matplotlib("--format html" if args.format == "html" else "--figures")
     if args.output:
         writable(args.output, "-o")
     with warnings.catch_warnings():  # a result that did not converge is reported below, not warned about
