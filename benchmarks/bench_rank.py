@@ -138,7 +138,8 @@ def scenario_build(kind: str, depth: int, jit: bool = False) -> dict[str, Any]:
 
 
 def scenario_split(chunk: int, flag: str, points: int) -> dict[str, Any]:
-    """Compile the depth-4 bracket function (one file if ``chunk`` is 0, else chunks) and time it over ``points``."""
+    """Compile the depth-4 bracket function (one file if ``chunk`` is 0, liecontrol's default cut if -1, else
+    chunks of ``chunk``) and time it over ``points``."""
     import casadi as ca
 
     from liecontrol import _codegen, _compile
@@ -149,6 +150,8 @@ def scenario_split(chunk: int, flag: str, points: int) -> dict[str, Any]:
     fn = system.evaluator.function(key)
 
     def write(directory: Path) -> list[tuple[Path, str]]:
+        if chunk < 0:
+            return _compile.casadi_sources([(fn, flag)])(directory)
         if chunk:
             return _codegen.split_sources(fn, directory, "part0", chunk=chunk, flag=flag) or []
         return _codegen.write_single(fn, directory, "part0", flag)
@@ -498,7 +501,8 @@ def bench_split(args: argparse.Namespace, warm: Path | None) -> None:
     table = C.Table(f"native code of the depth-{DEPTH} bracket function of {SYSTEM}: one file or chunks",
                     ["C code", "flag", "compilers", "compile", "per point (serial map of 10⁴)", "status"])
     points = 1000 if args.quick else 10_000
-    runs = [("one file (CasADi)", 0, "-O0", 1), ("chunks of 1,000", 1000, "-O0", 2),
+    runs = [("one file (CasADi)", 0, "-O0", 1), ("default: one piece per compiler", -1, "-O0", 2),
+            ("chunks of 1,000", 1000, "-O0", 2),
             ("chunks of 1,000", 1000, "-O1", 1), ("chunks of 1,000", 1000, "-O1", 2)]
     for label, chunk, flag, jobs in C.progress(runs, "split builds"):
         r = C.run_scenario("bench_rank", "scenario_split", {"chunk": chunk, "flag": flag, "points": points},

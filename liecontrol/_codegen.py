@@ -10,7 +10,9 @@ function in its own translation unit:
   variable written in a chunk and read by a later chunk before being written again is stored to ``w`` on exit
   (backward liveness over the chunks); every other variable is a local of its chunk, free for the optimiser;
 - the chunks compile in parallel, each at ``-O1`` (:data:`CHUNK_FLAG`): small functions optimise in time linear in
-  their size (about 0.5 ms per statement with GCC 12, against over 2.5 ms in one function of 75,000);
+  their size (about 0.5 ms per statement with GCC 12, against over 2.5 ms in one function of 75,000); a function
+  too large to optimise is cut at ``-O0`` into one piece per core (:func:`liecontrol._compile.pieces`), since at
+  ``-O0`` the compiler's time is linear in the statements and the pieces share the cores;
 - the rest of CasADi's file (the external-function interface: sparsity patterns, names, work sizes) is kept, with
   the body replaced by calls of the chunks and the work size raised to the variables kept in ``w``, so
   ``casadi.external(name, library)`` loads it with the same inputs and outputs.
@@ -28,7 +30,7 @@ from pathlib import Path
 
 import casadi as ca
 
-__all__ = ["split_sources", "splittable", "write_single", "CHUNK", "CHUNK_FLAG", "SPLIT_LIMIT"]
+__all__ = ["split_sources", "splittable", "write_single", "CHUNK", "CHUNK_FLAG", "PARALLEL_CHUNK", "SPLIT_LIMIT"]
 
 CHUNK = 1000
 """Largest number of statements of one chunk (GCC's ``-O1`` per statement: 0.4 ms in chunks of 500, 0.5 ms of
@@ -39,12 +41,18 @@ CHUNK_FLAG = "-O1"
 
 SPLIT_LIMIT = 5_000
 """Functions of more than this many instructions are split when optimised (smaller ones compile quickly in one
-piece); at ``-O0`` splitting costs more compiler time than one file and is not done (:mod:`liecontrol._compile`).
+piece). At ``-O0`` chunks of :data:`CHUNK` would cost more compiler time than one file (a compiler start and the
+preamble per chunk); there the cut is into a few large pieces, one per core (:func:`liecontrol._compile.pieces`).
 
 Measured on ``purcell-wall`` (2026-12-25): its stroke library (right-hand side 2,197 instructions, validity
 2,260, turning 4,651) compiled at ``-O2`` in one file makes a stroke 0.23 ms against 0.29 ms in ``-O1`` chunks
 (the chunks pass their intermediates through memory); ``-O2`` in one file takes 1.2 s for the turning function
 against 0.8 s in chunks, and 2.5 s against 1.2 s at 6,851 instructions, where the chunks win."""
+
+PARALLEL_CHUNK = 10_000
+"""Smallest piece of a function compiled at ``-O0`` in parallel (:func:`liecontrol._compile.pieces`): GCC 12 takes
+about 40 µs per statement at ``-O0``, so a piece of 10,000 costs 0.4 s against about 0.05 s for starting one more
+compiler and compiling the interface file."""
 
 _BODY = "static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {"
 _STATEMENT = re.compile(r"  (?:(a\d+)=([^;]*)|if \(res\[\d+\]!=0\) res\[\d+\]\[\d+\]=(a\d+));")
@@ -120,7 +128,7 @@ def _chunks(body: list[Statement], size: int) -> list[tuple[list[Statement], lis
 
 
 def split_sources(fn: ca.Function, directory: Path, stem: str, *, chunk: int = CHUNK,
-                  flag: str = CHUNK_FLAG) -> list[tuple[Path, str]] | None:
+                  flag: str = CHUNK_FLAG, count: int | None = None) -> list[tuple[Path, str]] | None:
     """Write ``fn``'s C code as an interface file and chunk files (module notes); None if it cannot be split.
 
     Parameters
@@ -135,6 +143,8 @@ def split_sources(fn: ca.Function, directory: Path, stem: str, *, chunk: int = C
         Largest number of statements of one chunk.
     flag : str, default CHUNK_FLAG
         The chunks' optimisation flag.
+    count : int, optional
+        Cut into this many chunks of equal size instead (``chunk`` is then ignored).
 
     Returns
     -------
@@ -152,6 +162,8 @@ def split_sources(fn: ca.Function, directory: Path, stem: str, *, chunk: int = C
     if found is None or prefix is None or len(_WORK.findall(text)) != 2:
         return None
     start, end, body = found
+    if count is not None:
+        chunk = -(-len(body) // max(1, count))
     parts = _chunks(body, max(1, chunk))
     names = sorted({v for _, loaded, stored in parts for v in (*loaded, *stored)}, key=lambda v: int(v[1:]))
     slot = {v: k for k, v in enumerate(names)}

@@ -21,11 +21,11 @@ from pathlib import Path
 
 import casadi as ca
 
-from ._codegen import SPLIT_LIMIT, split_sources, splittable, write_single
+from ._codegen import PARALLEL_CHUNK, SPLIT_LIMIT, split_sources, splittable, write_single
 
 __all__ = [
     "native", "native_functions", "compiler", "cache_dir", "build_library", "casadi_sources", "flag_for", "jobs",
-    "OPTIMISE_LIMIT", "SINGLE_LIMIT",
+    "pieces", "OPTIMISE_LIMIT", "SINGLE_LIMIT",
 ]
 
 
@@ -57,7 +57,8 @@ def cache_dir() -> Path:
 
 OPTIMISE_LIMIT = 20_000
 """Functions of at most this many instructions are optimised (``-O2`` in one file, ``-O1`` when split into chunks,
-:mod:`liecontrol._codegen`), larger ones compiled with ``-O0`` in one file. Measured on the depth-4 brackets of
+:mod:`liecontrol._codegen`), larger ones compiled with ``-O0`` (in one file, or in :func:`pieces` that compile in
+parallel where there are several cores). Measured on the depth-4 brackets of
 ``purcell-wall`` (75,000 instructions, GCC 12): one file 5 s at ``-O0`` (130 µs per point), about 200 s at ``-O1``
 (48 µs); split into chunks of 1,000 statements 35 s of compiler time at ``-O1`` (shared by the cores), 8 s at
 ``-O0`` (no faster per point than one file: splitting pays only with optimisation). GCC's ``-O1`` costs about
@@ -138,6 +139,31 @@ def _split(fn: ca.Function, opt: str) -> bool:
     return opt != "-O0" and fn.n_instructions() > SPLIT_LIMIT and splittable(fn)
 
 
+def pieces(fn: ca.Function, opt: str) -> int:
+    """Into how many pieces ``fn``'s C code at ``-O0`` is cut so that :func:`jobs` compilers share it.
+
+    At ``-O0`` the compiler's time is linear in the statements, so a large straight-line SX function
+    (:func:`liecontrol._codegen.splittable`) is cut into at most :func:`jobs` pieces of at least
+    :data:`liecontrol._codegen.PARALLEL_CHUNK` statements each, compiled at once: the depth-4 brackets of
+    ``purcell-wall`` (74,784 instructions) took 2.97 s in one file and 1.60 s in two pieces on two cores (four
+    pieces on two cores: 1.78 s; GCC 12, 2026-12-25). The values are the same to the last bit (the same statements).
+
+    Parameters
+    ----------
+    fn : casadi.Function
+    opt : str
+        Its optimisation flag; only ``-O0`` is cut this way (optimised functions are chunked, :func:`flag_for`).
+
+    Returns
+    -------
+    int
+        1 for one file.
+    """
+    if opt != "-O0" or not splittable(fn):
+        return 1
+    return max(1, min(jobs(), fn.n_instructions() // PARALLEL_CHUNK))
+
+
 def jobs() -> int:
     """How many compilers run at once: ``$LIECONTROL_JOBS``, else the cores this process may use.
 
@@ -188,9 +214,10 @@ def casadi_sources(parts: list[tuple[ca.Function, str]]) -> Callable[[Path], lis
     """A writer of the C code of CasADi functions, one source file per function, large SX functions in chunks.
 
     A function of more than :data:`liecontrol._codegen.SPLIT_LIMIT` instructions compiled with optimisation (a flag
-    other than ``-O0``) that is a plain straight line (:func:`liecontrol._codegen.splittable`) is written as chunks of :data:`liecontrol._codegen.CHUNK` statements,
-    each at its flag (:func:`liecontrol._codegen.split_sources`); every other function is CasADi's one file. All
-    the files compile in parallel.
+    other than ``-O0``) that is a plain straight line (:func:`liecontrol._codegen.splittable`) is written as chunks
+    of :data:`liecontrol._codegen.CHUNK` statements, each at its flag (:func:`liecontrol._codegen.split_sources`);
+    a large one at ``-O0`` in :func:`pieces` of equal size, one per compiler; every other function is CasADi's one
+    file. All the files compile in parallel.
 
     Parameters
     ----------
@@ -206,7 +233,13 @@ def casadi_sources(parts: list[tuple[ca.Function, str]]) -> Callable[[Path], lis
     def write(directory: Path) -> list[tuple[Path, str]]:
         sources: list[tuple[Path, str]] = []
         for k, (item, opt) in enumerate(parts):
-            split = split_sources(item, directory, f"part{k}", flag=opt) if _split(item, opt) else None
+            cut = pieces(item, opt)
+            if _split(item, opt):
+                split = split_sources(item, directory, f"part{k}", flag=opt)
+            elif cut > 1:
+                split = split_sources(item, directory, f"part{k}", flag=opt, count=cut)
+            else:
+                split = None
             sources += split if split is not None else write_single(item, directory, f"part{k}", opt)
         return sources
 

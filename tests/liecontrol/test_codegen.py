@@ -146,6 +146,42 @@ def test_native_with_a_call_node_falls_back_to_casadi_codegen(monkeypatch):
     np.testing.assert_allclose(np.asarray(ext([0.3, -0.7])), np.asarray(caller([0.3, -0.7])), rtol=1e-13)
 
 
+def test_unoptimised_functions_are_cut_into_one_piece_per_compiler(monkeypatch):
+    fn = every_op()
+    monkeypatch.setattr(_codegen, "PARALLEL_CHUNK", 10)
+    monkeypatch.setattr(_compile, "PARALLEL_CHUNK", 10)
+    monkeypatch.setenv("LIECONTROL_JOBS", "3")
+    assert _compile.pieces(fn, "-O0") == 3 and _compile.pieces(fn, "-O1") == 1
+    monkeypatch.setenv("LIECONTROL_JOBS", "1")
+    assert _compile.pieces(fn, "-O0") == 1
+    monkeypatch.setattr(_compile, "PARALLEL_CHUNK", fn.n_instructions() // 2)
+    monkeypatch.setenv("LIECONTROL_JOBS", "8")
+    assert _compile.pieces(fn, "-O0") == 2  # at least PARALLEL_CHUNK statements a piece
+    with tempfile.TemporaryDirectory() as tmp:
+        files = _compile.casadi_sources([(fn, "-O0")])(Path(tmp))
+        sizes = [len(src.read_text().splitlines()) for src, _ in files[1:]]
+    assert [src.name for src, _ in files] == ["part0.c", "part0_c0.c", "part0_c1.c"]
+    assert {opt for _, opt in files} == {"-O0"} and abs(sizes[0] - sizes[1]) < 0.2 * max(sizes)
+
+
+@needs_cc
+def test_pieces_compiled_in_parallel_give_the_virtual_machine_values_exactly(monkeypatch):
+    fn = every_op()
+    monkeypatch.setattr(_compile, "PARALLEL_CHUNK", 10)
+    monkeypatch.setenv("LIECONTROL_JOBS", "2")
+    monkeypatch.setenv("LIECONTROL_CACHE", tempfile.mkdtemp())
+    ext = _compile.native(fn, jacobian=False, flag="-O0")
+    assert ext is not None
+    single = build(fn, 10**9, "-O0")  # one chunk: CasADi's statements in one function
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        x, p = rng.uniform(-1.5, 1.5, 3), rng.uniform(-1, 1, 2)
+        for got, one in zip(ext(x, p), single(x, p)):
+            np.testing.assert_array_equal(np.asarray(got), np.asarray(one))  # the same statements: bit for bit
+        for got, want in zip(ext(x, p), fn(x, p)):
+            np.testing.assert_allclose(np.asarray(got), np.asarray(want), rtol=1e-13, atol=1e-15)
+
+
 def test_flag_for_by_size_and_kind(monkeypatch):
     x = ca.SX.sym("x")
     small = ca.Function("small", [x], [ca.sin(x)])
