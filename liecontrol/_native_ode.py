@@ -37,7 +37,7 @@ from ._threads import SYMBOLIC_LOCK, casadi_name, map_threads
 __all__ = ["VERSION", "NativeIntegrator", "native_integrator", "coefficients", "Outcome",
            "OK", "INVALID", "NONFINITE", "STEPS", "SMALL", "BUDGET", "INTERPOLATE", "STEP_TO_WATCH"]
 
-VERSION = "dop853-c-3"
+VERSION = "dop853-c-4"
 """Version of the generated integrator code (part of the cache key)."""
 
 OK, INVALID, NONFINITE, STEPS, SMALL, BUDGET = 0, 1, 2, 3, 4, 5
@@ -54,6 +54,14 @@ COMPILE_SECONDS = 3.0
 integrator, at ``-O2`` up to :data:`liecontrol._compile.OPTIMISE_LIMIT` instructions): about 3 s for
 ``purcell-wall`` on an idle core (8-12 s measured with the machine's two cores shared by four jobs). Automatic mode
 starts the background build once the virtual machine has spent a tenth of it (:class:`liecontrol._jit.Heat`)."""
+
+WHOLE_TURN = 0.5
+"""Radians of turning (:func:`liecontrol._simulate.turning_function`, estimated for every segment before a batch is
+integrated) below which a stroke's first segment starts with one step over the whole segment instead of the
+starting step of HNW II.4; the step-size control rejects it when it is too long. HNW's guess assumes every derivative
+as large as the first in units of the tolerance: on the paper stroke of ``purcell-wall`` (rtol 1e-10) it starts at
+about 0.03 of the segment and takes three steps where one passes the error test (64 right-hand sides a stroke
+instead of 92, the same end state to 1e-15; 2026-12-25)."""
 
 BATCH_PER_THREAD = 8
 """Runs per thread below which a batch is not split over threads (a thread costs about 0.1 ms)."""
@@ -108,6 +116,7 @@ DECLARE(LC_TURN)
 #define SAFE 0.9
 #define FACMIN (1.0 / 3.0)
 #define FACMAX 6.0
+#define WHOLE_TURN @WHOLE_TURN@  /* radians of turning below which a segment's first step tries the whole segment */
 enum { OK = 0, INVALID = 1, NONFINITE = 2, STEPS = 3, SMALL = 4, BUDGET = 5 };
 
 typedef struct {
@@ -266,9 +275,10 @@ static int watch(ctx *c, const double *x, int j, double *grid, double *vout, int
     return ok || !stop_invalid ? OK : INVALID;
 }
 
-/* x' = T G(x) u over s in [0, 1], x in place; the state at the G watch points s = j/G into grid (or none) */
+/* x' = T G(x) u over s in [0, 1], x in place; the state at the G watch points s = j/G into grid (or none);
+   turn: the segment's estimated turning in radians (negative: not known) */
 static int segment(ctx *c, double *x, int G, double max_steps, int mode, double *grid, double *vout,
-                   int stop_invalid, double *carry) {
+                   int stop_invalid, double *carry, double turn) {
     int n = c->n, next = 1, rejected = 0, st;
     double *y = c->y, *K = c->K, s = 0, h, since = 0;
     memcpy(y, x, sizeof(double) * (size_t)n);
@@ -279,8 +289,11 @@ static int segment(ctx *c, double *x, int G, double max_steps, int mode, double 
         for (int j = 0; j < G; j++) if ((st = watch(c, y, j, grid, vout, stop_invalid))) return st;
         return OK;
     }
-    /* the step of the previous segment (in real time) where there is one, else the starting step of HNW II.4 */
-    h = carry && *carry > 0 && c->T > 0 ? fmin(*carry / fabs(c->T), 1.0) : start_step(c, y);
+    /* the step of the previous segment (in real time) where there is one; else the whole segment if its velocity
+       turns little (the step-size control rejects it if it is too long), else the starting step of HNW II.4 */
+    if (carry && *carry > 0 && c->T > 0) h = fmin(*carry / fabs(c->T), 1.0);
+    else if (turn >= 0 && turn < WHOLE_TURN) h = 1.0;
+    else h = start_step(c, y);
     while (next <= G) {
         double target = mode == 1 ? (double)next / G : 1.0, hh = h;
         int last = 0;
@@ -361,7 +374,7 @@ int CAT(LC_PREFIX, _strokes)(int N, int K, int G, int n, int m, int np, int nc, 
             c.u = U + ((size_t)j * K + k) * m;
             c.T = T[(size_t)j * K + k];
             int st = segment(&c, xx, G, max_steps, mode, grid ? grid + ((size_t)j * K + k) * G * n : NULL, NULL, 1,
-                             &carry);
+                             &carry, turn[(size_t)j * K + k]);
             memcpy(ends + ((size_t)j * K + k) * n, xx, sizeof(double) * (size_t)n);
             if (st) { status[j] = st; where[j] = k; break; }
         }
@@ -379,7 +392,7 @@ int CAT(LC_PREFIX, _segment)(int G, int n, int m, int np, int nc, const double *
     if (open_ctx(&c, n, m, np, nc, rtol, atol)) { close_ctx(&c); return -1; }
     c.u = u; c.T = T; c.p = p;
     memcpy(end, x0, sizeof(double) * (size_t)n);
-    int st = segment(&c, end, G, max_steps, mode, grid, vout, 0, NULL);
+    int st = segment(&c, end, G, max_steps, mode, grid, vout, 0, NULL, -1.0);
     counts[0] += c.nfev; counts[1] += c.nstep; counts[2] += c.nrej;
     close_ctx(&c);
     return st;
@@ -403,7 +416,7 @@ def c_source(prefix: str) -> str:
     tableau = "\n".join(_array(k, tab[k]) for k in ("A", "E3", "E5", "D"))
     head = (f"#define LC_PREFIX {prefix}\n#define LC_RHS {prefix}_rhs\n#define LC_VALID {prefix}_valid\n"
             f"#define LC_TURN {prefix}_turn\n")
-    return head + _C_SOURCE.replace("@TABLEAU@", tableau)
+    return head + _C_SOURCE.replace("@TABLEAU@", tableau).replace("@WHOLE_TURN@", repr(float(WHOLE_TURN)))
 
 
 @dataclass

@@ -172,6 +172,38 @@ def test_paper_stroke_on_both_integrators(warm):
 
 
 @needs_cc
+def test_a_gently_turning_segment_is_tried_in_one_step(warm):
+    """A stroke's first segment starts with one step over the whole segment when its velocity turns by less than
+    WHOLE_TURN radians. On the paper stroke each segment then passes the error test in one step (4 steps, 4·16
+    right-hand sides: f at the start, 12 stages, 3 for the dense output), and the end state is CVODES' at rtol
+    1e-13 to 1e-12."""
+    sw = lc.load_system("purcell-wall")
+    stroke = lc.commutator_stroke(sw, "[h_m,h_p]", 0.1)
+    x0 = np.array([[0.0, 2.0, 0.0, 0.0, 0.0]])
+    p = np.array([[sw.param_defaults[k] for k in sw.param_names]])
+    out = native_integrator(sw, True).run(x0, np.asarray(stroke.controls, float)[None],
+                                          np.asarray(stroke.durations, float)[None], p, rtol=1e-10, atol=1e-12,
+                                          points=8, max_steps=10**4, limit=np.inf, dense=False)
+    assert (out.turn < _native_ode.WHOLE_TURN).all()
+    assert out.counts.tolist() == [64, 4, 0]
+    tight = simulate(sw, stroke, x0[0], rtol=1e-13, atol=1e-15, jit=False).final
+    np.testing.assert_allclose(out.ends[0, -1], tight, rtol=0, atol=1e-12)
+
+
+@needs_cc
+def test_a_whole_segment_step_that_is_too_long_is_rejected(warm):
+    """The unicycle's arc of 0.6 (turning 0.42 rad < WHOLE_TURN) at rtol = atol = 1e-10: the whole-segment step
+    fails the error test, and the end state still meets the tolerance against the closed form (sin t, 1 − cos t, t)."""
+    uni = lc.load_system("unicycle")
+    tau = 0.6
+    out = native_integrator(uni, True).run(np.zeros((1, 3)), np.ones((1, 1, 2)), np.array([[tau]]),
+                                           np.zeros((1, 0)), rtol=1e-10, atol=1e-10, points=1, max_steps=10**4,
+                                           limit=np.inf, dense=False)
+    assert out.turn[0, 0] < _native_ode.WHOLE_TURN and out.counts[2] >= 1
+    np.testing.assert_allclose(out.ends[0, -1], circle(np.array(tau)), rtol=0, atol=1e-9)
+
+
+@needs_cc
 def test_batch_over_threads_equals_the_loop_bit_for_bit(warm, monkeypatch):
     """A batch of 40 strokes split over 2 threads (re-entrant C, work arrays per call) gives exactly the single
     runs."""
