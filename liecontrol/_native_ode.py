@@ -31,13 +31,14 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
+from . import _jit
 from ._system import DriftlessSystem
 from ._threads import SYMBOLIC_LOCK, casadi_name, map_threads
 
 __all__ = ["VERSION", "NativeIntegrator", "native_integrator", "coefficients", "Outcome",
            "OK", "INVALID", "NONFINITE", "STEPS", "SMALL", "BUDGET", "INTERPOLATE", "STEP_TO_WATCH"]
 
-VERSION = "dop853-c-4"
+VERSION = "dop853-c-6"
 """Version of the generated integrator code (part of the cache key)."""
 
 OK, INVALID, NONFINITE, STEPS, SMALL, BUDGET = 0, 1, 2, 3, 4, 5
@@ -124,7 +125,8 @@ typedef struct {
     double rtol, atol, T;
     const double *u, *p;
     const double **arg; double **res; lc_int *iw; double *w;
-    double *K, *y, *yn, *ys, *tmp, *xs, *F, *v;
+    double *K, *y, *yn, *ys, *tmp, *xs, *F, *v, *vs;
+    int bad;  /* a state where the current step evaluated the field is outside the model's validity */
     long long nfev, nstep, nrej;
 } ctx;
 
@@ -148,10 +150,10 @@ static int open_ctx(ctx *c, int n, int m, int np, int nc, double rtol, double at
     c->res = malloc(sizeof(double *) * (size_t)r);
     c->iw = malloc(sizeof(lc_int) * (size_t)(i + 1));
     c->w = malloc(sizeof(double) * (size_t)(w + 1));
-    c->K = malloc(sizeof(double) * (size_t)(n * (NK + 12) + nc + 1));
+    c->K = malloc(sizeof(double) * (size_t)(n * (NK + 12) + 2 * nc + 1));
     if (!c->arg || !c->res || !c->iw || !c->w || !c->K) return -1;
     c->y = c->K + NK * n; c->yn = c->y + n; c->ys = c->yn + n; c->tmp = c->ys + n; c->xs = c->tmp + n;
-    c->F = c->xs + n; c->v = c->F + 7 * n;
+    c->F = c->xs + n; c->v = c->F + 7 * n; c->vs = c->v + nc;
     return 0;
 }
 
@@ -162,10 +164,13 @@ static int all_finite(const double *x, int n) {
     return 1;
 }
 
+/* the field at x into out, and the validity values at x (computed with it) into vs: c->bad is set if one is not > 0 */
 static int rhs(ctx *c, const double *x, double *out) {
-    c->arg[0] = x; c->arg[1] = c->u; c->arg[2] = &c->T; c->arg[3] = c->p; c->res[0] = out;
+    c->arg[0] = x; c->arg[1] = c->u; c->arg[2] = &c->T; c->arg[3] = c->p; c->res[0] = out; c->res[1] = c->vs;
     c->nfev++;
-    return LC_RHS(c->arg, c->res, c->iw, c->w, 0);
+    if (LC_RHS(c->arg, c->res, c->iw, c->w, 0)) return 1;
+    for (int j = 0; j < c->nc; j++) if (!(c->vs[j] > 0)) c->bad = 1;
+    return 0;
 }
 
 /* validity values at x into out (nc); 1 if every one is > 0 */
@@ -206,6 +211,7 @@ static double start_step(ctx *c, const double *y) {
 static double step(ctx *c, const double *y, double h) {
     int n = c->n;
     double *K = c->K, e5 = 0, e3 = 0;
+    c->bad = 0;
     for (int i = 1; i <= NS; i++) {
         double *to = i < NS ? c->ys : c->yn;
         for (int k = 0; k < n; k++) {
@@ -276,10 +282,12 @@ static int watch(ctx *c, const double *x, int j, double *grid, double *vout, int
 }
 
 /* x' = T G(x) u over s in [0, 1], x in place; the state at the G watch points s = j/G into grid (or none);
-   turn: the segment's estimated turning in radians (negative: not known) */
+   turn: the segment's estimated turning in radians (negative: not known). Without grid and vout, the watch points
+   of an accepted step are checked only if a state where the step evaluated the field (a stage or its end) is
+   outside the model's validity; with either, always. */
 static int segment(ctx *c, double *x, int G, double max_steps, int mode, double *grid, double *vout,
                    int stop_invalid, double *carry, double turn) {
-    int n = c->n, next = 1, rejected = 0, st;
+    int n = c->n, next = 1, rejected = 0, st, always = grid || vout;
     double *y = c->y, *K = c->K, s = 0, h, since = 0;
     memcpy(y, x, sizeof(double) * (size_t)n);
     if (rhs(c, y, K) || !all_finite(K, n)) return NONFINITE;
@@ -310,7 +318,8 @@ static int segment(ctx *c, double *x, int G, double max_steps, int mode, double 
         }
         c->nstep++;
         double snew = last ? target : s + hh;
-        int prepared = 0;
+        int prepared = 0, check = always || c->bad;
+        while (next <= G && (double)next / G <= snew && !check) { next++; since = 0; }
         while (next <= G && (double)next / G <= snew) {
             double sj = (double)next / G;
             double *out = c->tmp;
@@ -349,8 +358,8 @@ static double turning(ctx *c, const double *x, const double *u, double tau, cons
    rejected steps. Returns BUDGET (nothing integrated) if a segment turns by more than limit radians. */
 int CAT(LC_PREFIX, _strokes)(int N, int K, int G, int n, int m, int np, int nc, const double *X0, const double *U,
                              const double *T, const double *P, double rtol, double atol, double max_steps,
-                             double limit, int mode, double *ends, double *grid, double *turn, int *status,
-                             int *where, long long *counts) {
+                             double limit, int mode, double *ends, double *grid, double *turn, long long *status,
+                             long long *where, long long *counts) {
     ctx c;
     int over = 0;
     if (open_ctx(&c, n, m, np, nc, rtol, atol)) { close_ctx(&c); return -1; }
@@ -518,25 +527,26 @@ class NativeIntegrator:
         """
         N, K = T.shape
         n, m, q, G = self.n, self.m, self.np, int(points)
-        X0, U, T, P = (a if a.flags.c_contiguous and a.dtype == float else np.ascontiguousarray(a, dtype=float)
-                       for a in (X0, U, T, P))
-        ends = np.empty((N, K, n))
+        if not (X0.flags.c_contiguous and U.flags.c_contiguous and T.flags.c_contiguous and P.flags.c_contiguous
+                and X0.dtype == U.dtype == T.dtype == P.dtype == float):
+            X0, U, T, P = (np.ascontiguousarray(a, dtype=float) for a in (X0, U, T, P))
+        if threads is None:  # a batch too small to split does not ask how many threads there are
+            threads = 1 if N < 2 * BATCH_PER_THREAD else map_threads()
+        threads = max(1, min(threads, N // BATCH_PER_THREAD))
+        out = np.empty(N * K * (n + 1))  # the segment ends (N, K, n), then the turning (N, K)
+        info = np.zeros(2 * N + 3 * threads, np.int64)  # status (N), where (N), counts (threads, 3)
+        ends, turn = out[: N * K * n].reshape(N, K, n), out[N * K * n :].reshape(N, K)
         grid = np.full((N, K, G, n), np.nan) if dense else None
-        turn = np.empty((N, K))
-        status = np.zeros(N, np.intc)
-        where = np.zeros(N, np.intc)
-        threads = max(1, min(map_threads() if threads is None else threads, N // BATCH_PER_THREAD))
-        counts = np.zeros((threads, 3), np.int64)
         codes = [0] * threads
         x0, u, t, p = X0.ctypes.data, U.ctypes.data, T.ctypes.data, P.ctypes.data
-        e, g, r = ends.ctypes.data, None if grid is None else grid.ctypes.data, turn.ctypes.data
-        st, wh, co = status.ctypes.data, where.ctypes.data, counts.ctypes.data
+        e, g, io = out.ctypes.data, None if grid is None else grid.ctypes.data, info.ctypes.data
+        r, wh, co = e + 8 * N * K * n, io + 8 * N, io + 16 * N
 
         def chunk(i: int, a: int, b: int) -> None:
             codes[i] = self._run(
                 b - a, K, G, n, m, q, self.nc, x0 + 8 * a * n, u + 8 * a * K * m, t + 8 * a * K, p + 8 * a * q,
                 rtol, atol, float(max_steps), limit, mode, e + 8 * a * K * n,
-                None if g is None else g + 8 * a * K * G * n, r + 8 * a * K, st + 4 * a, wh + 4 * a, co + 24 * i,
+                None if g is None else g + 8 * a * K * G * n, r + 8 * a * K, io + 8 * a, wh + 8 * a, co + 24 * i,
             )
 
         if threads == 1:
@@ -551,7 +561,8 @@ class NativeIntegrator:
                 w.join()
         if any(c < 0 for c in codes):
             raise MemoryError("the native stroke integrator could not allocate its work arrays")
-        return Outcome(ends, grid, turn, status, where, counts.sum(axis=0), refused=BUDGET in codes)
+        counts = info[2 * N :].reshape(threads, 3).sum(axis=0) if threads > 1 else info[2 * N :]
+        return Outcome(ends, grid, turn, info[:N], info[N : 2 * N], counts, refused=BUDGET in codes)
 
     def segment(
         self, x: np.ndarray, u: np.ndarray, tau: float, p: np.ndarray, *, rtol: float, atol: float, points: int,
@@ -594,18 +605,22 @@ class NativeIntegrator:
 
 
 def _functions(system: DriftlessSystem, prefix: str, turning: bool = True) -> tuple[ca.Function, ...]:
-    """``<prefix>_rhs (x, u, T, p) -> T·G(x)u``, ``<prefix>_valid (x, p)``, ``<prefix>_turn (x, u, τ, p)``."""
+    """``<prefix>_rhs (x, u, T, p) -> (T·G(x)u, validity)``, ``<prefix>_valid (x, p) -> validity``,
+    ``<prefix>_turn (x, u, τ, p)``; the validity values (min over each condition's expressions) are computed with
+    the field in ``_rhs`` (their common subexpressions shared, e.g. the resistance matrix of a swimmer)."""
     from ._simulate import turning_function
 
     x, p = system.state, system.params
     u, T = ca.SX.sym("u", system.n_inputs), ca.SX.sym("T")
     G = ca.horzcat(*[system.fields[k] for k in system.field_names])
-    rhs = ca.Function(f"{prefix}_rhs", [x, u, T, p], [ca.densify(ca.cse(T * (G @ u)))])
+    conds = [ca.mmin(e) for e in system.validity_expressions.values()]
+    cond = ca.vertcat(*conds) if conds else ca.SX(0, 1)
+    both = ca.cse(ca.vertcat(T * (G @ u), cond))
+    n = system.dimension
+    rhs = ca.Function(f"{prefix}_rhs", [x, u, T, p], [ca.densify(both[:n]), ca.densify(both[n:])])
     if not turning:
         return (rhs,)
-    conds = [ca.mmin(e) for e in system.validity_expressions.values()]
-    cond = ca.densify(ca.cse(ca.vertcat(*conds))) if conds else ca.SX(0, 1)
-    valid = ca.Function(f"{prefix}_valid", [x, p], [cond])
+    valid = ca.Function(f"{prefix}_valid", [x, p], [ca.densify(ca.cse(cond))])
     turn = turning_function(system)
     xt, ut, tt, pt = (ca.SX.sym(nm, turn.size1_in(i)) for i, nm in enumerate(("x", "u", "tau", "p")))
     turn = ca.Function(f"{prefix}_turn", [xt, ut, tt, pt], [ca.densify(turn(xt, ut, tt, pt))])
@@ -680,8 +695,6 @@ def native_integrator(system: DriftlessSystem, jit: bool | None, work: int = 0) 
     -------
     NativeIntegrator or None
     """
-    from . import _jit
-
     if jit is False:
         return None
     memo = system.evaluator.memo("simulators", dict)

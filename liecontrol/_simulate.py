@@ -545,8 +545,8 @@ def _run_native(
         system.evaluator.values(system.field_names, pts, pmat)  # an invalid start is reported first, as on CVODES
         cols = U.reshape(N * K, -1).T
         _refuse_work(STEPS_PER_RADIAN * out.turn.ravel() / points, max_steps, points, strokes, cols, T.ravel())
-    failed = np.flatnonzero(out.status != OK)
-    if failed.size:
+    failed = np.flatnonzero(out.status != OK) if out.status.any() else ()
+    if len(failed):
         start = failed[(out.where[failed] < 0) | ((out.where[failed] == 0) & (out.status[failed] == NONFINITE))]
         if start.size:
             system.evaluator.values(system.field_names, pts[start], pmat[:, start])
@@ -627,11 +627,18 @@ def _locate_failure(sim: _Simulator | _NativeSegments, stroke: Stroke, x0: np.nd
         kinds.clear()
         end = advance(x, u, dur)
         grid_ok = end is not None
+        lo, hi = 0.0, float(dur)  # ok at lo, failing at (or before) hi
         if grid_ok:
             with quiet_native_stderr():
                 _, g, v = sim.segment(x, u, dur, p)
             g, v = np.asarray(g), np.asarray(v)
-            grid_ok = bool(np.isfinite(g).all() and (v.size == 0 or (v > 0).all()))
+            bad = ~np.isfinite(g).all(axis=0)
+            if v.size:
+                bad |= ~(v > 0).all(axis=0)
+            grid_ok = not bad.any()
+            if not grid_ok:  # the first failing watch point, and the one before it (a band may be left again)
+                j = int(np.argmax(bad))
+                lo, hi = float(dur) * j / bad.size, float(dur) * (j + 1) / bad.size
         if grid_ok and state_ok(end)[0]:
             x, t0 = end, t0 + dur
             continue
@@ -641,7 +648,6 @@ def _locate_failure(sim: _Simulator | _NativeSegments, stroke: Stroke, x0: np.nd
                 f"the integration of {system.name!r} failed in {where_k}: CVODES cannot reach the tolerances "
                 "rtol/atol at the magnitude of this state ('too much accuracy requested'); loosen `rtol` or `atol`"
             )
-        lo, hi = 0.0, float(dur)  # ok at lo, failing at (or before) hi
         for _ in range(40):
             if kinds.count("work") > _WORK_BISECTIONS:
                 break

@@ -118,6 +118,7 @@ class DriftlessSystem:
     ) -> None:
         hint = "create it with casadi.SX.sym('x', n)"
         self._state = symbol_column(state, "state", hint)
+        self._dimension = int(self._state.numel())
         n = self._state.numel()
         if n == 0:
             raise SystemDefinitionError("`state` is empty; a system needs at least one state variable")
@@ -240,7 +241,7 @@ class DriftlessSystem:
     @property
     def dimension(self) -> int:
         """Number ``n`` of state variables."""
-        return self._state.numel()
+        return self._dimension
 
     @property
     def n_inputs(self) -> int:
@@ -504,7 +505,7 @@ class DriftlessSystem:
                 f"{what} must have shape ({n},) or (N, {n}) for the {n} state variables "
                 f"({', '.join(self._state_names)}), got shape {arr.shape}"
             )
-        if not np.all(np.isfinite(pts)):
+        if not np.isfinite(pts).all():
             raise InvalidInputError(f"{what} contains non-finite values; give finite coordinates")
         return pts, single
 

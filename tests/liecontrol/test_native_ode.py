@@ -174,9 +174,9 @@ def test_paper_stroke_on_both_integrators(warm):
 @needs_cc
 def test_a_gently_turning_segment_is_tried_in_one_step(warm):
     """A stroke's first segment starts with one step over the whole segment when its velocity turns by less than
-    WHOLE_TURN radians. On the paper stroke each segment then passes the error test in one step (4 steps, 4·16
-    right-hand sides: f at the start, 12 stages, 3 for the dense output), and the end state is CVODES' at rtol
-    1e-13 to 1e-12."""
+    WHOLE_TURN radians. On the paper stroke each segment then passes the error test in one step (4 steps, 4·13
+    right-hand sides: f at the start and 12 stages; no dense output, every state valid), and the end state is
+    CVODES' at rtol 1e-13 to 1e-12."""
     sw = lc.load_system("purcell-wall")
     stroke = lc.commutator_stroke(sw, "[h_m,h_p]", 0.1)
     x0 = np.array([[0.0, 2.0, 0.0, 0.0, 0.0]])
@@ -185,7 +185,7 @@ def test_a_gently_turning_segment_is_tried_in_one_step(warm):
                                           np.asarray(stroke.durations, float)[None], p, rtol=1e-10, atol=1e-12,
                                           points=8, max_steps=10**4, limit=np.inf, dense=False)
     assert (out.turn < _native_ode.WHOLE_TURN).all()
-    assert out.counts.tolist() == [64, 4, 0]
+    assert out.counts.tolist() == [52, 4, 0]
     tight = simulate(sw, stroke, x0[0], rtol=1e-13, atol=1e-15, jit=False).final
     np.testing.assert_allclose(out.ends[0, -1], tight, rtol=0, atol=1e-12)
 
@@ -281,6 +281,51 @@ def test_swimmer_touching_the_wall_is_watched(warm, jit):
         simulate(sw, [Stroke([0.5, 3.0], [[0.0, 0.1], [1.0, 0.0]], sw.field_names)] * 3, {"y": 0.3}, jit=jit)
     with pytest.raises(ValidityError, match="outside the validity.*wall_clearance"):  # the start state
         simulate(sw, stroke, {"y": 0.001}, jit=jit)
+
+
+def band_system(lo: float, hi: float) -> DriftlessSystem:
+    """``x' = u`` on the line, valid outside the band ``lo < x < hi`` (condition ``band``)."""
+    s = ca.SX.sym("s", 1)
+    return DriftlessSystem(s, {"f": ca.SX(1)}, name=f"band_{int(lo * 1000)}_{int(hi * 1000)}",
+                           validity={"band": (s - lo) * (s - hi)})
+
+
+def test_dop853_nodes_of_the_band_tests():
+    """The stage nodes c_i of DOP853 (HNW II.10) that the band tests below rely on: 0.3074 is one, none lies in
+    (0.49, 0.51), 0.6 is one."""
+    c = coefficients()["C"][:12]
+    assert np.any(np.abs(c - 0.3074) < 1e-3) and not np.any((c > 0.49) & (c < 0.51)) and np.any(c == 0.6)
+
+
+@needs_cc
+def test_a_stage_outside_validity_sends_its_step_to_the_watch_points(warm):
+    """x = t through the band (0.30, 0.31): one step over [0, 1] (no turning), whose stage at c = 0.3074 is in the
+    band. The integrator then checks the step's watch points (dense output: 3 more right-hand sides), which all lie
+    outside it: no failure, as on CVODES, which checks the watch points only."""
+    sys_ = band_system(0.30, 0.31)
+    clear = band_system(0.70, 0.71)  # no stage or watch point in its band: the watch points are not evaluated
+    fast = native_integrator(sys_, True)
+    args = dict(rtol=1e-10, atol=1e-12, points=8, max_steps=100, limit=np.inf, dense=False)
+    out = fast.run(np.zeros((1, 1)), np.ones((1, 1, 1)), np.ones((1, 1)), np.zeros((1, 0)), **args)
+    ref = native_integrator(clear, True).run(np.zeros((1, 1)), np.ones((1, 1, 1)), np.ones((1, 1)),
+                                             np.zeros((1, 0)), **args)
+    assert out.status.tolist() == [_native_ode.OK] and out.counts.tolist() == [16, 1, 0]
+    assert ref.counts.tolist() == [13, 1, 0]
+    for jit in (True, False):
+        np.testing.assert_allclose(simulate(sys_, Stroke([1.0], [[1.0]], ("f",)), [0.0], jit=jit).final, [1.0],
+                                   rtol=0, atol=1e-12)
+
+
+@needs_cc
+@pytest.mark.parametrize("jit", [True, False])
+def test_a_watch_point_in_the_band_is_reported_where_cvodes_reports_it(warm, jit):
+    """x = t through the band (0.58, 0.64), which it leaves again: the stage at c = 0.6 is in it, so the step's
+    watch points are checked; the first one in the band is t = 0.625, and bisection from the one before (0.5)
+    reports where the band is entered, t = 0.58, on both integrators. (Bisecting the whole segment from its end, a
+    valid state again, found no failure and reported a non-finite state at t = 1.)"""
+    sys_ = band_system(0.58, 0.64)
+    with pytest.raises(ValidityError, match=r"t = 0\.58 .*segment 1 of 1.*band.*s=0\.58\)"):
+        simulate(sys_, Stroke([1.0], [[1.0]], ("f",)), [0.0], jit=jit)
 
 
 @needs_cc
