@@ -104,6 +104,8 @@ def check_int(
     -------
     int
     """
+    if type(value) is int and (minimum is None or value >= minimum) and (maximum is None or value <= maximum):
+        return value  # the common case, without building the message
     label = f"`{name}`" + (f" ({what})" if what else "")
     ok_type = isinstance(value, numbers.Integral) or (integral_float and isinstance(value, numbers.Real))
     if isinstance(value, bool) or not ok_type:

@@ -38,7 +38,7 @@ from ._threads import SYMBOLIC_LOCK, casadi_name, map_threads
 __all__ = ["VERSION", "NativeIntegrator", "native_integrator", "coefficients", "Outcome",
            "OK", "INVALID", "NONFINITE", "STEPS", "SMALL", "BUDGET", "INTERPOLATE", "STEP_TO_WATCH"]
 
-VERSION = "dop853-c-6"
+VERSION = "dop853-c-7"
 """Version of the generated integrator code (part of the cache key)."""
 
 OK, INVALID, NONFINITE, STEPS, SMALL, BUDGET = 0, 1, 2, 3, 4, 5
@@ -346,6 +346,17 @@ static int segment(ctx *c, double *x, int G, double max_steps, int mode, double 
     return OK;
 }
 
+/* c with a = c·b exactly (b not zero), else NaN: the turning τκ of u = c·b is |c|·τκ of b at the same state, since
+   κ = |Dv·v|/|v| with v = G(x)u is homogeneous of degree 1 in u */
+static double multiple(const double *a, const double *b, int m) {
+    int l = 0;
+    while (l < m && b[l] == 0) l++;
+    if (l == m) return NAN;
+    double c = a[l] / b[l];
+    for (int i = 0; i < m; i++) if (a[i] != c * b[i]) return NAN;
+    return c;
+}
+
 static double turning(ctx *c, const double *x, const double *u, double tau, const double *p) {
     double out = 0;
     c->arg[0] = x; c->arg[1] = u; c->arg[2] = &tau; c->arg[3] = p; c->res[0] = &out;
@@ -365,8 +376,14 @@ int CAT(LC_PREFIX, _strokes)(int N, int K, int G, int n, int m, int np, int nc, 
     if (open_ctx(&c, n, m, np, nc, rtol, atol)) { close_ctx(&c); return -1; }
     for (int j = 0; j < N; j++)
         for (int k = 0; k < K; k++) {
-            double r = turning(&c, X0 + (size_t)j * n, U + ((size_t)j * K + k) * m, T[(size_t)j * K + k],
-                               P + (size_t)j * np);
+            const double *uk = U + ((size_t)j * K + k) * m;
+            double tk = T[(size_t)j * K + k], r = -1;
+            for (int i = 0; i < k && r < 0; i++) {  /* a multiple of an earlier segment's control: its turning */
+                double c0 = multiple(uk, U + ((size_t)j * K + i) * m, m), ti = T[(size_t)j * K + i];
+                if (c0 == c0 && ti > 0 && turn[(size_t)j * K + i] >= 0)
+                    r = turn[(size_t)j * K + i] * fabs(c0) * (tk / ti);
+            }
+            if (!(r >= 0)) r = turning(&c, X0 + (size_t)j * n, uk, tk, P + (size_t)j * np);
             turn[(size_t)j * K + k] = r;
             if (r > limit) over = 1;
         }
@@ -461,6 +478,32 @@ class Outcome:
 
 _P = ctypes.c_void_p
 _I, _D = ctypes.c_int, ctypes.c_double
+_FROM_BUFFER, _ADDRESS = ctypes.c_char.from_buffer, ctypes.addressof
+
+
+def _pointer(a: np.ndarray) -> int:
+    """The address of a C-contiguous array's data (a third of the cost of ``a.ctypes.data`` for writable ones)."""
+    return _ADDRESS(_FROM_BUFFER(a)) if a.flags.writeable and a.size else a.ctypes.data
+
+
+class _Addresses:
+    """Addresses of read-only arrays seen recently (a stroke's controls and durations), each held while cached."""
+
+    def __init__(self, size: int = 64) -> None:
+        self._size = size
+        self._seen: dict[int, tuple[np.ndarray, int]] = {}
+
+    def __call__(self, a: np.ndarray) -> int:
+        hit = self._seen.get(id(a))
+        if hit is not None and hit[0] is a:
+            return hit[1]
+        if a.flags.writeable:
+            return _pointer(a)
+        if len(self._seen) >= self._size:
+            self._seen.clear()
+        ptr = a.ctypes.data
+        self._seen[id(a)] = (a, ptr)
+        return ptr
 
 
 class NativeIntegrator:
@@ -487,6 +530,7 @@ class NativeIntegrator:
         self._seg.restype = _I
         self._seg.argtypes = [_I] * 5 + [_P, _P, _D, _P, _D, _D, _D, _I, _P, _P, _P, _P]
         self._lib = lib
+        self._address = _Addresses()  # read-only arrays keep their data: a stroke's controls and durations
 
     def run(
         self, X0: np.ndarray, U: np.ndarray, T: np.ndarray, P: np.ndarray, *, rtol: float, atol: float,
@@ -500,9 +544,9 @@ class NativeIntegrator:
         X0 : numpy.ndarray, shape (N, n)
             Start states.
         U : numpy.ndarray, shape (N, K, m)
-            Controls.
+            Controls (``(K, m)`` for one stroke).
         T : numpy.ndarray, shape (N, K)
-            Durations.
+            Durations (``(K,)`` for one stroke).
         P : numpy.ndarray, shape (N, p)
             Parameters.
         rtol, atol : float
@@ -525,7 +569,7 @@ class NativeIntegrator:
         -------
         Outcome
         """
-        N, K = T.shape
+        N, K = (1, T.shape[0]) if T.ndim == 1 else T.shape
         n, m, q, G = self.n, self.m, self.np, int(points)
         if not (X0.flags.c_contiguous and U.flags.c_contiguous and T.flags.c_contiguous and P.flags.c_contiguous
                 and X0.dtype == U.dtype == T.dtype == P.dtype == float):
@@ -538,8 +582,9 @@ class NativeIntegrator:
         ends, turn = out[: N * K * n].reshape(N, K, n), out[N * K * n :].reshape(N, K)
         grid = np.full((N, K, G, n), np.nan) if dense else None
         codes = [0] * threads
-        x0, u, t, p = X0.ctypes.data, U.ctypes.data, T.ctypes.data, P.ctypes.data
-        e, g, io = out.ctypes.data, None if grid is None else grid.ctypes.data, info.ctypes.data
+        address = self._address
+        x0, u, t, p = _pointer(X0), address(U), address(T), _pointer(P)
+        e, g, io = _pointer(out), None if grid is None else _pointer(grid), _pointer(info)
         r, wh, co = e + 8 * N * K * n, io + 8 * N, io + 16 * N
 
         def chunk(i: int, a: int, b: int) -> None:
@@ -559,7 +604,7 @@ class NativeIntegrator:
             chunk(0, 0, bounds[1])
             for w in workers:
                 w.join()
-        if any(c < 0 for c in codes):
+        if min(codes) < 0:
             raise MemoryError("the native stroke integrator could not allocate its work arrays")
         counts = info[2 * N :].reshape(threads, 3).sum(axis=0) if threads > 1 else info[2 * N :]
         return Outcome(ends, grid, turn, info[:N], info[N : 2 * N], counts, refused=BUDGET in codes)

@@ -287,6 +287,8 @@ def simulator(
 
 
 def _strokes(system: DriftlessSystem, stroke: Stroke | Sequence[Stroke]) -> list[Stroke]:
+    if isinstance(stroke, Stroke):
+        return [stroke.for_system(system)]
     items = [stroke] if isinstance(stroke, Stroke) else list(stroke) if isinstance(stroke, (Sequence, np.ndarray)) else []
     if not items or not all(isinstance(s, Stroke) for s in items):
         raise InvalidInputError("`stroke` must be a Stroke or a non-empty sequence of Strokes")
@@ -469,13 +471,12 @@ def _result(strokes: list[Stroke], pts: np.ndarray, ends: np.ndarray, grid: np.n
             [np.concatenate([[0.0], (s.switch_times[:-1, None] + s.durations[:, None] * local).ravel()]) for s in strokes]
         )
         times, trajectory = t, np.concatenate([pts[:, None, :], grid], axis=1)
-    result = SimulationResult(ends[:, -1, :], pts, seg_states, times, trajectory)
     if batched:
-        return result
+        return SimulationResult(ends[:, -1, :], pts, seg_states, times, trajectory)
     return SimulationResult(
-        result.final[0],
-        result.initial[0],
-        result.segment_states[0],
+        ends[0, -1, :],
+        pts[0],
+        seg_states[0],
         None if times is None else times[0],
         None if trajectory is None else trajectory[0],
     )
@@ -534,8 +535,8 @@ def _run_native(
     as on the CVODES path (the start state by :meth:`Evaluator.values`, the rest by :func:`_locate_failure`).
     """
     N, K, n = len(strokes), strokes[0].n_segments, system.dimension
-    if N == 1:
-        U, T = strokes[0].controls[None], strokes[0].durations[None]
+    if N == 1:  # the stroke's own (read-only, C-contiguous) arrays: (K, m) and (K,) are laid out as (1, K, m), (1, K)
+        U, T = strokes[0].controls, strokes[0].durations
     else:
         U = np.stack([s.controls for s in strokes])  # (N, K, m)
         T = np.stack([s.durations for s in strokes])  # (N, K)

@@ -487,7 +487,11 @@ class DriftlessSystem:
         InvalidInputError
             On a wrong shape or non-finite coordinates.
         """
-        n = self.dimension
+        n = self._dimension
+        if type(at) is np.ndarray and at.dtype == np.float64 and at.shape == (n,):  # the common case, quickly
+            if not np.isfinite(at).all():
+                raise InvalidInputError(f"{what} contains non-finite values; give finite coordinates")
+            return at[None, :], True
         if at is None:
             return self._default_point[None, :].copy(), True
         if isinstance(at, Mapping):
