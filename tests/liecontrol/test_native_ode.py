@@ -283,6 +283,23 @@ def test_swimmer_touching_the_wall_is_watched(warm, jit):
         simulate(sw, stroke, {"y": 0.001}, jit=jit)
 
 
+@needs_cc
+def test_turning_of_a_multiple_of_an_earlier_control_is_scaled_not_evaluated(warm):
+    """The turning τκ with κ = |Dv·v|/|v|, v = G(x)u, is homogeneous of degree 1 in u: a segment whose control is
+    c times an earlier one's gets |c|·(τ_k/τ_i) times that segment's turning. Checked against the turning function
+    evaluated segment by segment at the stroke's start (liecontrol._simulate.turning_function)."""
+    sw = lc.load_system("purcell-wall")
+    U = np.array([[0.1, 0.0], [0.0, 0.1], [-0.2, 0.0], [0.0, -0.1], [0.3, 0.2], [0.6, 0.4], [0.3, 0.0]])
+    T = np.array([1.0, 2.0, 0.5, 1.0, 1.0, 0.25, 0.0])
+    x0 = np.array([0.0, 2.0, 0.1, 0.2, -0.3])
+    p = np.array([sw.param_defaults[k] for k in sw.param_names])
+    out = native_integrator(sw, True).run(x0[None], U[None], T[None], p[None], rtol=1e-10, atol=1e-12, points=2,
+                                          max_steps=10**4, limit=np.inf, dense=False)
+    direct = [float(_simulate.turning_function(sw)(x0, u, t, p)) for u, t in zip(U, T)]
+    np.testing.assert_allclose(out.turn[0], direct, rtol=1e-12, atol=1e-300)
+    assert direct[-1] == 0.0 and min(direct[:-1]) > 0
+
+
 def band_system(lo: float, hi: float) -> DriftlessSystem:
     """``x' = u`` on the line, valid outside the band ``lo < x < hi`` (condition ``band``)."""
     s = ca.SX.sym("s", 1)

@@ -267,6 +267,7 @@ def test_parameters_are_symbolic_and_compiled_once():
         (dict(at=[1.0, 2.0, 3.0]), lc.InvalidInputError, r"shape \(2,\) or \(N, 2\)"),
         (dict(at=[[1.0, 2.0, 3.0]]), lc.InvalidInputError, r"shape \(2,\) or \(N, 2\)"),
         (dict(at=[np.nan, 0.0]), lc.InvalidInputError, "non-finite"),
+        (dict(at=np.array([0.0, np.inf])), lc.InvalidInputError, "non-finite"),  # a float64 array of shape (n,)
         (dict(at="ab"), lc.InvalidInputError, "must be an array"),
         (dict(at=[0.0, 0.0], params={"c": 1.0}), ParameterError, r"unknown parameter\(s\) c.*a, b"),
         (dict(at=[0.0, 0.0], params={"a": np.inf}), ParameterError, "finite"),
