@@ -77,18 +77,26 @@ RhsFactory = Callable[[np.ndarray], Callable[[float, np.ndarray], np.ndarray]]
 
 def casadi_rhs(system: lc.DriftlessSystem, native: bool) -> RhsFactory:
     """The right-hand side ``T·G(x)u`` of liecontrol's integrators as a CasADi function called from Python through
-    a buffered caller (no conversions per call), natively compiled (``native``) or on the virtual machine."""
+    a buffered caller (no conversions per call), natively compiled (``native``) or on the virtual machine.
+
+    As in liecontrol's native integrator, its subexpressions in the parameters alone are computed once
+    (``liecontrol._hoist``: the same values to the last bit), so both integrators evaluate the same code."""
+    from liecontrol._hoist import hoist
+
     x, u, T = system.state, ca.SX.sym("u", system.n_inputs), ca.SX.sym("T")
-    q = ca.vertcat(u, T, system.params)
     G = ca.horzcat(*[system.fields[k] for k in system.field_names])
-    fn = ca.Function("peer_rhs", [x, q], [ca.densify(ca.cse(T * (G @ u)))])
+    field = ca.cse(T * (G @ u))
+    hoisted = hoist(field, system.params)
+    q = ca.vertcat(u, T, system.params, hoisted.q)
+    fn = ca.Function("peer_rhs", [x, q], [ca.densify(ca.cse(hoisted.expression))])
     if native:
         fn = lc._compile.native(fn, jacobian=False) or fn
     call = BufferedCall(fn)
     pvals = np.array([system.param_defaults[k] for k in system.param_names])
+    qvals = np.asarray(ca.Function("peer_q", [system.params], [ca.densify(hoisted.values)])(pvals)).ravel()
 
     def make(u_seg: np.ndarray) -> Callable[[float, np.ndarray], np.ndarray]:
-        qv = np.r_[u_seg, 1.0, pvals]
+        qv = np.r_[u_seg, 1.0, pvals, qvals]
         return lambda t, y: call(y, qv)[0]
 
     return make
@@ -373,7 +381,8 @@ def _main(args: argparse.Namespace) -> int:
         "> 1 means liecontrol is faster; interleaved rows: medians over rounds of (5 liecontrol calls, 1 solve_ivp "
         "call), the goal's ratio is the median of the per-round ratios\n"
         f"CasADi RHS: T*G(x)u as one CasADi function {'compiled to native code ' if native else ''}called from "
-        "Python through a buffered caller (liecontrol._threads.BufferedCall)"
+        "Python through a buffered caller (liecontrol._threads.BufferedCall), its parameter-only subexpressions "
+        "computed once (liecontrol._hoist), as in liecontrol's native integrator"
     )
 
     goal_peer = peers[(casadi_label, "DOP853", RTOL, ATOL)]

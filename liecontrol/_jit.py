@@ -134,7 +134,10 @@ def mode() -> str:
     InvalidInputError
         If the variable holds anything else.
     """
-    raw = os.environ.get(ENV, "").strip().lower()
+    raw = os.environ.get(ENV)
+    if not raw:
+        return "auto"
+    raw = raw.strip().lower()
     if raw in ("", "1", "auto", "on", "true", "yes"):
         return "auto"
     if raw in _OFF:

@@ -6,9 +6,18 @@ and third-order embedded solutions, and the dense output of order 7; the step-si
 with the starting step of the same section) is written in C around the C code CasADi generates for three
 functions of a system:
 
-- the right-hand side ``(x, u, T, p) -> T·G(x)u`` of a segment on its normalised time ``s ∈ [0, 1]``;
-- the validity function ``(x, p) -> (min over each condition's expressions)``;
-- the turning ``(x, u, τ, p) -> τκ`` of :func:`liecontrol._simulate.turning_function` (the up-front work estimate).
+- the right-hand side ``(x, u, T, p) -> (T·G(x)u, validity values)`` of a segment on its normalised time
+  ``s ∈ [0, 1]``, with the validity values (min over each condition's expressions) computed from the same
+  subexpressions (a swimmer's resistance matrix serves both): every state where a step evaluates the field is
+  checked, and only a step where one fails has its watch points checked (by dense output; all watch points when
+  the trajectory is asked for);
+- the validity function ``(x, p) -> validity values`` (the start state, the watch points);
+- the turning ``(x, u, τ, p) -> τκ`` of :func:`liecontrol._simulate.turning_function` (the up-front work estimate;
+  a segment whose control is a multiple of an earlier one's scales that one's, κ being homogeneous in ``u``).
+
+A stroke's first segment starts with one step over the whole segment when it turns by less than
+:data:`WHOLE_TURN`, else with the starting step of HNW II.4; later segments start with the step the previous one
+ended with.
 
 One library per model and machine (cached on disk by :mod:`liecontrol._jit` under the model's structure digest
 and :data:`VERSION`); tolerances, watch points and the step budget are runtime arguments. The library is
@@ -32,13 +41,14 @@ import casadi as ca
 import numpy as np
 
 from . import _jit
+from ._hoist import Hoisted, hoist
 from ._system import DriftlessSystem
 from ._threads import SYMBOLIC_LOCK, casadi_name, map_threads
 
 __all__ = ["VERSION", "NativeIntegrator", "native_integrator", "coefficients", "Outcome",
            "OK", "INVALID", "NONFINITE", "STEPS", "SMALL", "BUDGET", "INTERPOLATE", "STEP_TO_WATCH"]
 
-VERSION = "dop853-c-7"
+VERSION = "dop853-c-8"
 """Version of the generated integrator code (part of the cache key)."""
 
 OK, INVALID, NONFINITE, STEPS, SMALL, BUDGET = 0, 1, 2, 3, 4, 5
@@ -107,6 +117,8 @@ typedef int (*lc_size)(lc_int*, lc_int*, lc_int*, lc_int*);
 DECLARE(LC_RHS)
 DECLARE(LC_VALID)
 DECLARE(LC_TURN)
+DECLARE(LC_PARAMS)
+#define NQ @NQ@  /* the parameter-only subexpressions of the right-hand side (liecontrol._hoist) */
 #define CAT2(a, b) a##b
 #define CAT(a, b) CAT2(a, b)
 
@@ -125,7 +137,7 @@ typedef struct {
     double rtol, atol, T;
     const double *u, *p;
     const double **arg; double **res; lc_int *iw; double *w;
-    double *K, *y, *yn, *ys, *tmp, *xs, *F, *v, *vs;
+    double *K, *y, *yn, *ys, *tmp, *xs, *F, *v, *vs, *q;
     int bad;  /* a state where the current step evaluated the field is outside the model's validity */
     long long nfev, nstep, nrej;
 } ctx;
@@ -146,14 +158,15 @@ static int open_ctx(ctx *c, int n, int m, int np, int nc, double rtol, double at
     grow(CAT(LC_RHS, _work), &a, &r, &i, &w);
     grow(CAT(LC_VALID, _work), &a, &r, &i, &w);
     grow(CAT(LC_TURN, _work), &a, &r, &i, &w);
+    grow(CAT(LC_PARAMS, _work), &a, &r, &i, &w);
     c->arg = malloc(sizeof(double *) * (size_t)a);
     c->res = malloc(sizeof(double *) * (size_t)r);
     c->iw = malloc(sizeof(lc_int) * (size_t)(i + 1));
     c->w = malloc(sizeof(double) * (size_t)(w + 1));
-    c->K = malloc(sizeof(double) * (size_t)(n * (NK + 12) + 2 * nc + 1));
+    c->K = malloc(sizeof(double) * (size_t)(n * (NK + 12) + 2 * nc + NQ + 1));
     if (!c->arg || !c->res || !c->iw || !c->w || !c->K) return -1;
     c->y = c->K + NK * n; c->yn = c->y + n; c->ys = c->yn + n; c->tmp = c->ys + n; c->xs = c->tmp + n;
-    c->F = c->xs + n; c->v = c->F + 7 * n; c->vs = c->v + nc;
+    c->F = c->xs + n; c->v = c->F + 7 * n; c->vs = c->v + nc; c->q = c->vs + nc;
     return 0;
 }
 
@@ -166,11 +179,19 @@ static int all_finite(const double *x, int n) {
 
 /* the field at x into out, and the validity values at x (computed with it) into vs: c->bad is set if one is not > 0 */
 static int rhs(ctx *c, const double *x, double *out) {
-    c->arg[0] = x; c->arg[1] = c->u; c->arg[2] = &c->T; c->arg[3] = c->p; c->res[0] = out; c->res[1] = c->vs;
+    c->arg[0] = x; c->arg[1] = c->u; c->arg[2] = &c->T; c->arg[3] = c->p; c->arg[4] = c->q; c->res[0] = out;
+    c->res[1] = c->vs;
     c->nfev++;
     if (LC_RHS(c->arg, c->res, c->iw, c->w, 0)) return 1;
     for (int j = 0; j < c->nc; j++) if (!(c->vs[j] > 0)) c->bad = 1;
     return 0;
+}
+
+/* the parameter-only subexpressions q of the right-hand side at the parameters p (once per stroke) */
+static int set_params(ctx *c, const double *p) {
+    c->p = p;
+    c->arg[0] = p; c->res[0] = c->q;
+    return LC_PARAMS(c->arg, c->res, c->iw, c->w, 0);
 }
 
 /* validity values at x into out (nc); 1 if every one is > 0 */
@@ -391,7 +412,7 @@ int CAT(LC_PREFIX, _strokes)(int N, int K, int G, int n, int m, int np, int nc, 
     for (int j = 0; j < N; j++) {
         double *xx = c.xs;
         memcpy(xx, X0 + (size_t)j * n, sizeof(double) * (size_t)n);
-        c.p = P + (size_t)j * np;
+        set_params(&c, P + (size_t)j * np);
         status[j] = OK;
         where[j] = 0;
         if (!valid(&c, xx, c.v)) { status[j] = INVALID; where[j] = -1; continue; }
@@ -416,7 +437,8 @@ int CAT(LC_PREFIX, _segment)(int G, int n, int m, int np, int nc, const double *
                              double *grid, double *vout, long long *counts) {
     ctx c;
     if (open_ctx(&c, n, m, np, nc, rtol, atol)) { close_ctx(&c); return -1; }
-    c.u = u; c.T = T; c.p = p;
+    c.u = u; c.T = T;
+    set_params(&c, p);
     memcpy(end, x0, sizeof(double) * (size_t)n);
     int st = segment(&c, end, G, max_steps, mode, grid, vout, 0, NULL, -1.0);
     counts[0] += c.nfev; counts[1] += c.nstep; counts[2] += c.nrej;
@@ -426,13 +448,15 @@ int CAT(LC_PREFIX, _segment)(int G, int n, int m, int np, int nc, const double *
 """
 
 
-def c_source(prefix: str) -> str:
-    """The C source of the integrator for generated functions ``<prefix>_rhs``, ``_valid``, ``_turn``.
+def c_source(prefix: str, nq: int = 0) -> str:
+    """The C source of the integrator for generated functions ``<prefix>_rhs``, ``_valid``, ``_turn``, ``_params``.
 
     Parameters
     ----------
     prefix : str
         A C identifier.
+    nq : int, default 0
+        The number of parameter-only subexpressions ``_params`` computes (:mod:`liecontrol._hoist`).
 
     Returns
     -------
@@ -441,8 +465,9 @@ def c_source(prefix: str) -> str:
     tab = coefficients()
     tableau = "\n".join(_array(k, tab[k]) for k in ("A", "E3", "E5", "D"))
     head = (f"#define LC_PREFIX {prefix}\n#define LC_RHS {prefix}_rhs\n#define LC_VALID {prefix}_valid\n"
-            f"#define LC_TURN {prefix}_turn\n")
-    return head + _C_SOURCE.replace("@TABLEAU@", tableau).replace("@WHOLE_TURN@", repr(float(WHOLE_TURN)))
+            f"#define LC_TURN {prefix}_turn\n#define LC_PARAMS {prefix}_params\n")
+    return head + (_C_SOURCE.replace("@TABLEAU@", tableau).replace("@WHOLE_TURN@", repr(float(WHOLE_TURN)))
+                   .replace("@NQ@", str(int(nq))))
 
 
 @dataclass
@@ -650,9 +675,11 @@ class NativeIntegrator:
 
 
 def _functions(system: DriftlessSystem, prefix: str, turning: bool = True) -> tuple[ca.Function, ...]:
-    """``<prefix>_rhs (x, u, T, p) -> (T·G(x)u, validity)``, ``<prefix>_valid (x, p) -> validity``,
-    ``<prefix>_turn (x, u, τ, p)``; the validity values (min over each condition's expressions) are computed with
-    the field in ``_rhs`` (their common subexpressions shared, e.g. the resistance matrix of a swimmer)."""
+    """``<prefix>_rhs (x, u, T, p, q) -> (T·G(x)u, validity)``, ``<prefix>_valid (x, p) -> validity``,
+    ``<prefix>_turn (x, u, τ, p)``, ``<prefix>_params (p) -> q``; the validity values (min over each condition's
+    expressions) are computed with the field in ``_rhs`` (their common subexpressions shared, e.g. the resistance
+    matrix of a swimmer), and the subexpressions of ``_rhs`` in the parameters alone are ``q``, computed once per
+    stroke by ``_params`` (:func:`liecontrol._hoist.hoist`; the same values to the last bit)."""
     from ._simulate import turning_function
 
     x, p = system.state, system.params
@@ -661,15 +688,20 @@ def _functions(system: DriftlessSystem, prefix: str, turning: bool = True) -> tu
     conds = [ca.mmin(e) for e in system.validity_expressions.values()]
     cond = ca.vertcat(*conds) if conds else ca.SX(0, 1)
     both = ca.cse(ca.vertcat(T * (G @ u), cond))
+    hoisted = hoist(both, p)
+    if hoisted is None:  # a call node: nothing hoisted
+        hoisted = Hoisted(both, ca.SX.sym("q", 0), ca.SX(0, 1))
+    both = ca.cse(hoisted.expression)
     n = system.dimension
-    rhs = ca.Function(f"{prefix}_rhs", [x, u, T, p], [ca.densify(both[:n]), ca.densify(both[n:])])
+    rhs = ca.Function(f"{prefix}_rhs", [x, u, T, p, hoisted.q], [ca.densify(both[:n]), ca.densify(both[n:])])
     if not turning:
         return (rhs,)
+    params = ca.Function(f"{prefix}_params", [p], [ca.densify(ca.cse(hoisted.values))])
     valid = ca.Function(f"{prefix}_valid", [x, p], [ca.densify(ca.cse(cond))])
     turn = turning_function(system)
     xt, ut, tt, pt = (ca.SX.sym(nm, turn.size1_in(i)) for i, nm in enumerate(("x", "u", "tau", "p")))
     turn = ca.Function(f"{prefix}_turn", [xt, ut, tt, pt], [ca.densify(turn(xt, ut, tt, pt))])
-    return rhs, valid, turn
+    return rhs, valid, turn, params
 
 
 def library_key(system: DriftlessSystem) -> tuple[str, str, str]:
@@ -706,11 +738,12 @@ def writer(system: DriftlessSystem) -> Callable[[Path], list[tuple[Path, str]]]:
     with SYMBOLIC_LOCK:
         fns = _functions(system, prefix)
     parts = casadi_sources([(f, flag_for(f)) for f in fns])
+    nq = fns[-1].nnz_out(0)
 
     def write(directory: Path) -> list[tuple[Path, str]]:
         sources = parts(directory)
         ode = Path(directory, "ode.c")
-        ode.write_text(c_source(prefix))
+        ode.write_text(c_source(prefix, nq))
         return sources + [(ode, "-O2")]
 
     return write

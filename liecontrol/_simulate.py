@@ -3,8 +3,14 @@
 Two integrators, chosen by the ``jit`` policy (:mod:`liecontrol._jit`): the native Dormand–Prince 8(5,3)
 integrator of :mod:`liecontrol._native_ode` (C compiled once per model and machine; the default once its library
 is in the disk cache), and CVODES (Adams, functional iteration) on CasADi's virtual machine, chained with
-``Function.mapaccum`` and mapped over batches (``jit=False``, and the fallback without a C compiler). Both watch
-validity at :data:`WATCH_POINTS` points per segment and report failures with the same messages.
+``Function.mapaccum`` and mapped over batches (``jit=False``, and the fallback without a C compiler).
+
+Validity: CVODES checks the conditions at the :data:`WATCH_POINTS` watch points of every segment. The native
+integrator computes them with the field, so it checks them at every state where it evaluates the field (the 12
+stages and the end of every step: 13 states a step, at the nodes of DOP853, 0, 0.053, 0.079, 0.12, 0.25, 0.28,
+0.31, 0.33, 0.6, 0.65, 0.86 and 1 of the step), and at the watch points of a step where one of those fails, or of
+every step when the trajectory is asked for (``dense``). Both locate a crossing by bisection from the first failing
+watch point and report it with the same messages.
 """
 
 from __future__ import annotations
@@ -19,6 +25,7 @@ import casadi as ca
 import numpy as np
 
 from ._budget import check as check_budget
+from ._budget import current as budget_now
 from ._errors import BudgetError, InvalidInputError, SimulationError, ValidityError
 from ._stroke import Stroke
 from ._checks import check_int, check_system, unit_interval
@@ -381,7 +388,8 @@ def simulate(
         fewer dense points, or raise the budget).
     ValidityError
         When the start state, or the state along the way, violates a validity
-        condition of the system (checked at ``G`` points per segment, the
+        condition of the system (checked at ``G`` points per segment by
+        CVODES, at every stage and step end by the native integrator, the
         crossing located by bisection): the message says which condition,
         when and where.
     SimulationError
@@ -420,11 +428,13 @@ def simulate(
         if pmat.shape[1] == 1:
             pmat = np.repeat(pmat, N, axis=1)
     K = strokes[0].n_segments
-    check_budget(
-        "bytes", GRID_COPIES * 8.0 * N * (K * int(points) + 1) * n,
-        f"the watch grid of {N} run(s) × {K} segment(s) × {points} point(s) per segment × {n} coordinates",
-        "ask for fewer `dense` points or fewer runs per call",
-    )
+    grid_bytes = GRID_COPIES * 8.0 * N * (K * int(points) + 1) * n
+    if grid_bytes > budget_now().bytes:  # the message is built only when it is needed
+        check_budget(
+            "bytes", grid_bytes,
+            f"the watch grid of {N} run(s) × {K} segment(s) × {points} point(s) per segment × {n} coordinates",
+            "ask for fewer `dense` points or fewer runs per call",
+        )
 
     jit = check_jit(jit)
     fast = native_integrator(system, jit, 4 * N * K * int(points))  # CVODES: ~4 evaluations per watch interval
@@ -463,7 +473,9 @@ def simulate(
 def _result(strokes: list[Stroke], pts: np.ndarray, ends: np.ndarray, grid: np.ndarray | None, points: int,
             dense: bool, batched: bool) -> SimulationResult:
     """The result from the segment ends ``(N, K, n)`` and the watch grid ``(N, K·G, n)``."""
-    seg_states = np.concatenate([pts[:, None, :], ends], axis=1)
+    seg_states = np.empty((ends.shape[0], ends.shape[1] + 1, ends.shape[2]))
+    seg_states[:, 0] = pts
+    seg_states[:, 1:] = ends
     times = trajectory = None
     if dense:
         local = np.linspace(0.0, 1.0, points + 1)[1:]
@@ -484,6 +496,8 @@ def _result(strokes: list[Stroke], pts: np.ndarray, ends: np.ndarray, grid: np.n
 
 def _tolerances(rtol: Any, atol: Any) -> tuple[float, float]:
     """Checked ``rtol`` in ``[RTOL_MIN, 1)`` and ``atol`` in ``(0, 1)``."""
+    if type(rtol) is float and type(atol) is float and RTOL_MIN <= rtol < 1.0 and 0.0 < atol < 1.0:
+        return rtol, atol  # the common case, without building the messages
     rtol = unit_interval(rtol, "rtol", f" (a relative tolerance >= {RTOL_MIN:g}, e.g. 1e-10)")
     if rtol < RTOL_MIN:
         raise InvalidInputError(
@@ -546,7 +560,7 @@ def _run_native(
         system.evaluator.values(system.field_names, pts, pmat)  # an invalid start is reported first, as on CVODES
         cols = U.reshape(N * K, -1).T
         _refuse_work(STEPS_PER_RADIAN * out.turn.ravel() / points, max_steps, points, strokes, cols, T.ravel())
-    failed = np.flatnonzero(out.status != OK) if out.status.any() else ()
+    failed = np.flatnonzero(out.status != OK) if (out.status[0] if N == 1 else out.status.any()) else ()
     if len(failed):
         start = failed[(out.where[failed] < 0) | ((out.where[failed] == 0) & (out.status[failed] == NONFINITE))]
         if start.size:
