@@ -602,26 +602,30 @@ class NativeIntegrator:
         if threads is None:  # a batch too small to split does not ask how many threads there are
             threads = 1 if N < 2 * BATCH_PER_THREAD else map_threads()
         threads = max(1, min(threads, N // BATCH_PER_THREAD))
-        out = np.empty(N * K * (n + 1))  # the segment ends (N, K, n), then the turning (N, K)
-        info = np.zeros(2 * N + 3 * threads, np.int64)  # status (N), where (N), counts (threads, 3)
-        ends, turn = out[: N * K * n].reshape(N, K, n), out[N * K * n :].reshape(N, K)
+        size = N * K * (n + 1)
+        # one zeroed buffer: the segment ends (N, K, n), the turning (N, K), then as int64 the status (N), where (N)
+        # and the counts (threads, 3); 0.0 and the int64 0 are the same bytes
+        buf = np.zeros(size + 2 * N + 3 * threads)
+        info = buf[size:].view(np.int64)
         grid = np.full((N, K, G, n), np.nan) if dense else None
-        codes = [0] * threads
         address = self._address
         x0, u, t, p = _pointer(X0), address(U), address(T), _pointer(P)
-        e, g, io = _pointer(out), None if grid is None else _pointer(grid), _pointer(info)
-        r, wh, co = e + 8 * N * K * n, io + 8 * N, io + 16 * N
-
-        def chunk(i: int, a: int, b: int) -> None:
-            codes[i] = self._run(
-                b - a, K, G, n, m, q, self.nc, x0 + 8 * a * n, u + 8 * a * K * m, t + 8 * a * K, p + 8 * a * q,
-                rtol, atol, float(max_steps), limit, mode, e + 8 * a * K * n,
-                None if g is None else g + 8 * a * K * G * n, r + 8 * a * K, io + 8 * a, wh + 8 * a, co + 24 * i,
-            )
-
+        e, g = _pointer(buf), None if grid is None else _pointer(grid)
+        r, io = e + 8 * N * K * n, e + 8 * size
+        wh, co = io + 8 * N, io + 16 * N
         if threads == 1:
-            chunk(0, 0, N)
+            codes = [self._run(N, K, G, n, m, q, self.nc, x0, u, t, p, rtol, atol, float(max_steps), limit, mode, e,
+                               g, r, io, wh, co)]
         else:
+            codes = [0] * threads
+
+            def chunk(i: int, a: int, b: int) -> None:
+                codes[i] = self._run(
+                    b - a, K, G, n, m, q, self.nc, x0 + 8 * a * n, u + 8 * a * K * m, t + 8 * a * K,
+                    p + 8 * a * q, rtol, atol, float(max_steps), limit, mode, e + 8 * a * K * n,
+                    None if g is None else g + 8 * a * K * G * n, r + 8 * a * K, io + 8 * a, wh + 8 * a, co + 24 * i,
+                )
+
             bounds = [N * i // threads for i in range(threads + 1)]
             workers = [threading.Thread(target=chunk, args=(i, bounds[i], bounds[i + 1])) for i in range(1, threads)]
             for w in workers:
@@ -631,6 +635,7 @@ class NativeIntegrator:
                 w.join()
         if min(codes) < 0:
             raise MemoryError("the native stroke integrator could not allocate its work arrays")
+        ends, turn = buf[: N * K * n].reshape(N, K, n), buf[N * K * n : size].reshape(N, K)
         counts = info[2 * N :].reshape(threads, 3).sum(axis=0) if threads > 1 else info[2 * N :]
         return Outcome(ends, grid, turn, info[:N], info[N : 2 * N], counts, refused=BUDGET in codes)
 
@@ -705,7 +710,8 @@ def _functions(system: DriftlessSystem, prefix: str, turning: bool = True) -> tu
 
 
 def library_key(system: DriftlessSystem) -> tuple[str, str, str]:
-    """The library's name, its cache key (the model's structure digest and :data:`VERSION`) and C prefix.
+    """The library's name, its cache key (the model's structure digest, :data:`VERSION` and, where the code is built
+    for this CPU, :func:`liecontrol._compile.host_cpu`) and C prefix.
 
     Parameters
     ----------
@@ -716,13 +722,18 @@ def library_key(system: DriftlessSystem) -> tuple[str, str, str]:
     tuple of str
         ``(name, key, prefix)``.
     """
+    from ._compile import host_cpu
+
     digest = system.evaluator.structure()[1]
-    return f"{casadi_name(system.name)}_ode", f"native_ode|{digest}|{VERSION}", f"lc{digest[:16]}"
+    cpu = host_cpu()
+    key = f"native_ode|{digest}|{VERSION}" + (f"|cpu={cpu}" if cpu else "")
+    return f"{casadi_name(system.name)}_ode", key, f"lc{digest[:16]}"
 
 
 def writer(system: DriftlessSystem) -> Callable[[Path], list[tuple[Path, str]]]:
     """The writer of the library's C sources (:data:`liecontrol._jit.Writer`): the generated functions, each at the
-    optimisation level its size allows, and the integrator at ``-O2``.
+    optimisation level its size allows, and the integrator at ``-O2`` (with ``-march=native`` where
+    :func:`liecontrol._compile.host_cpu` names the CPU).
 
     Parameters
     ----------
@@ -732,7 +743,7 @@ def writer(system: DriftlessSystem) -> Callable[[Path], list[tuple[Path, str]]]:
     -------
     callable
     """
-    from ._compile import casadi_sources, flag_for
+    from ._compile import casadi_sources, flag_for, host_cpu
 
     _, _, prefix = library_key(system)
     with SYMBOLIC_LOCK:
@@ -740,11 +751,13 @@ def writer(system: DriftlessSystem) -> Callable[[Path], list[tuple[Path, str]]]:
     parts = casadi_sources([(f, flag_for(f)) for f in fns])
     nq = fns[-1].nnz_out(0)
 
+    arch = " -march=native" if host_cpu() else ""  # built for this CPU (the cache key names it)
+
     def write(directory: Path) -> list[tuple[Path, str]]:
-        sources = parts(directory)
+        sources = [(src, opt + arch) for src, opt in parts(directory)]
         ode = Path(directory, "ode.c")
         ode.write_text(c_source(prefix, nq))
-        return sources + [(ode, "-O2")]
+        return sources + [(ode, "-O2" + arch)]
 
     return write
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import pickle
 from collections.abc import Mapping, Sequence
 from types import MappingProxyType
@@ -489,7 +490,7 @@ class DriftlessSystem:
         """
         n = self._dimension
         if type(at) is np.ndarray and at.dtype == np.float64 and at.shape == (n,):  # the common case, quickly
-            if not np.isfinite(at).all():
+            if not (all(map(math.isfinite, at.tolist())) if n <= 64 else np.isfinite(at).all()):
                 raise InvalidInputError(f"{what} contains non-finite values; give finite coordinates")
             return at[None, :], True
         if at is None:

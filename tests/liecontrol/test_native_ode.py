@@ -384,6 +384,22 @@ def test_refusal_reports_an_invalid_start_first(warm):
             simulate(sw, stroke, x0[0], jit=jit)
 
 
+def test_code_for_this_cpu_is_cached_under_its_digest(monkeypatch, tmp_path):
+    """Where the integrator is built with -march=native (Linux on x86-64) the cache key names the CPU, so machines
+    sharing a cache keep one library each; elsewhere neither the flag nor the digest."""
+    uni = lc.load_system("unicycle")
+    cpu = lc._compile.host_cpu()
+    key = _native_ode.library_key(uni)[1]
+    flags = {opt for _, opt in _native_ode.writer(uni)(tmp_path)}
+    if cpu is None:
+        assert "cpu=" not in key and not any("-march" in f for f in flags)
+    else:
+        assert key.endswith(f"|cpu={cpu}") and len(cpu) == 16 and all(f.endswith(" -march=native") for f in flags)
+    monkeypatch.setattr(lc._compile, "host_cpu", lambda: None)
+    assert "cpu=" not in _native_ode.library_key(uni)[1]
+    assert not any("-march" in opt for _, opt in _native_ode.writer(uni)(tmp_path / "portable"))
+
+
 def test_cache_key_is_the_model_and_the_code_version():
     a, b = lc.load_system("unicycle"), lc.load_system("unicycle")
     name, key, prefix = _native_ode.library_key(a)
