@@ -5,8 +5,9 @@ The stroke is the paper's 4-periodic control (``commutator_stroke(system,
 ``purcell-wall`` (exact Katz–Blake–Paveri-Fontana law, 24 Gauss–Legendre
 nodes per link) from ``(0, 2, 0, 0, 0)`` at ξ = 0.1, rtol 1e-10, atol 1e-12.
 
-* liecontrol: ``liecontrol.simulate`` (validity checked at 8 points per
-  segment) by default (``jit=None``, on a warm disk cache: the native
+* liecontrol: ``liecontrol.simulate`` (validity checked along the path: at
+  every stage and step end by the native integrator, at 8 points per segment
+  by CVODES) by default (``jit=None``, on a warm disk cache: the native
   Dormand–Prince 8(5,3) integrator), with ``jit=True`` (the same, native
   now) and ``jit=False`` (CVODES, Adams, on CasADi's virtual machine), for one
   stroke and for a batch of strokes with different ξ in one call;

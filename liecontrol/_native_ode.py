@@ -6,11 +6,13 @@ and third-order embedded solutions, and the dense output of order 7; the step-si
 with the starting step of the same section) is written in C around the C code CasADi generates for three
 functions of a system:
 
-- the right-hand side ``(x, u, T, p) -> (T·G(x)u, validity values)`` of a segment on its normalised time
-  ``s ∈ [0, 1]``, with the validity values (min over each condition's expressions) computed from the same
+- the fields ``(x, p, q) -> (G(x), validity values)``, from which the C code forms the right-hand side ``T·G(x)u``
+  of a segment on its normalised time ``s ∈ [0, 1]`` (so a segment starts from the fields of the step that ended
+  the previous one), with the validity values (min over each condition's expressions) computed from the same
   subexpressions (a swimmer's resistance matrix serves both): every state where a step evaluates the field is
   checked, and only a step where one fails has its watch points checked (by dense output; all watch points when
-  the trajectory is asked for);
+  the trajectory is asked for); ``q`` are the subexpressions in the parameters alone (:mod:`liecontrol._hoist`),
+  computed once per stroke by a fourth function ``(p) -> q``;
 - the validity function ``(x, p) -> validity values`` (the start state, the watch points);
 - the turning ``(x, u, τ, p) -> τκ`` of :func:`liecontrol._simulate.turning_function` (the up-front work estimate;
   a segment whose control is a multiple of an earlier one's scales that one's, κ being homogeneous in ``u``).
@@ -48,7 +50,7 @@ from ._threads import SYMBOLIC_LOCK, casadi_name, map_threads
 __all__ = ["VERSION", "NativeIntegrator", "native_integrator", "coefficients", "Outcome",
            "OK", "INVALID", "NONFINITE", "STEPS", "SMALL", "BUDGET", "INTERPOLATE", "STEP_TO_WATCH"]
 
-VERSION = "dop853-c-8"
+VERSION = "dop853-c-10"
 """Version of the generated integrator code (part of the cache key)."""
 
 OK, INVALID, NONFINITE, STEPS, SMALL, BUDGET = 0, 1, 2, 3, 4, 5
@@ -137,8 +139,9 @@ typedef struct {
     double rtol, atol, T;
     const double *u, *p;
     const double **arg; double **res; lc_int *iw; double *w;
-    double *K, *y, *yn, *ys, *tmp, *xs, *F, *v, *vs, *q;
+    double *K, *y, *yn, *ys, *tmp, *xs, *F, *v, *vs, *q, *Gb, *Ge;
     int bad;  /* a state where the current step evaluated the field is outside the model's validity */
+    int have_end;  /* Ge is G at the current state (the end of the last accepted step, or the checked start) */
     long long nfev, nstep, nrej;
 } ctx;
 
@@ -163,10 +166,11 @@ static int open_ctx(ctx *c, int n, int m, int np, int nc, double rtol, double at
     c->res = malloc(sizeof(double *) * (size_t)r);
     c->iw = malloc(sizeof(lc_int) * (size_t)(i + 1));
     c->w = malloc(sizeof(double) * (size_t)(w + 1));
-    c->K = malloc(sizeof(double) * (size_t)(n * (NK + 12) + 2 * nc + NQ + 1));
+    c->K = malloc(sizeof(double) * (size_t)(n * (NK + 12) + 2 * nc + NQ + 2 * n * m + 1));
     if (!c->arg || !c->res || !c->iw || !c->w || !c->K) return -1;
     c->y = c->K + NK * n; c->yn = c->y + n; c->ys = c->yn + n; c->tmp = c->ys + n; c->xs = c->tmp + n;
-    c->F = c->xs + n; c->v = c->F + 7 * n; c->vs = c->v + nc; c->q = c->vs + nc;
+    c->F = c->xs + n; c->v = c->F + 7 * n; c->vs = c->v + nc; c->q = c->vs + nc; c->Gb = c->q + NQ;
+    c->Ge = c->Gb + n * m;
     return 0;
 }
 
@@ -177,14 +181,41 @@ static int all_finite(const double *x, int n) {
     return 1;
 }
 
-/* the field at x into out, and the validity values at x (computed with it) into vs: c->bad is set if one is not > 0 */
-static int rhs(ctx *c, const double *x, double *out) {
-    c->arg[0] = x; c->arg[1] = c->u; c->arg[2] = &c->T; c->arg[3] = c->p; c->arg[4] = c->q; c->res[0] = out;
-    c->res[1] = c->vs;
+/* the fields G(x) (n x m, by columns) into Gb and the validity values at x (computed with them) into vs: c->bad is
+   set if one is not > 0 */
+static int field(ctx *c, const double *x) {
+    c->arg[0] = x; c->arg[1] = c->p; c->arg[2] = c->q; c->res[0] = c->Gb; c->res[1] = c->vs;
     c->nfev++;
     if (LC_RHS(c->arg, c->res, c->iw, c->w, 0)) return 1;
     for (int j = 0; j < c->nc; j++) if (!(c->vs[j] > 0)) c->bad = 1;
     return 0;
+}
+
+/* the segment's velocity T G u from the fields G */
+static void combine(ctx *c, const double *G, double *out) {
+    int n = c->n, m = c->m;
+    for (int k = 0; k < n; k++) {
+        double s = 0;
+        for (int i = 0; i < m; i++) s += G[k + (size_t)i * n] * c->u[i];
+        out[k] = c->T * s;
+    }
+}
+
+/* the velocity at x into out (and G(x) into Gb, the validity values into vs) */
+static int rhs(ctx *c, const double *x, double *out) {
+    if (field(c, x)) return 1;
+    combine(c, c->Gb, out);
+    return 0;
+}
+
+/* the start state of a stroke: its fields kept for the first segment; 1 if every validity value is > 0 */
+static int start(ctx *c, const double *x) {
+    c->have_end = 0;
+    if (field(c, x)) return 0;
+    for (int j = 0; j < c->nc; j++) if (!(c->vs[j] > 0)) return 0;
+    memcpy(c->Ge, c->Gb, sizeof(double) * (size_t)(c->n * c->m));
+    c->have_end = 1;
+    return 1;
 }
 
 /* the parameter-only subexpressions q of the right-hand side at the parameters p (once per stroke) */
@@ -197,7 +228,7 @@ static int set_params(ctx *c, const double *p) {
 /* validity values at x into out (nc); 1 if every one is > 0 */
 static int valid(ctx *c, const double *x, double *out) {
     if (c->nc == 0) return 1;
-    c->arg[0] = x; c->arg[1] = c->p; c->res[0] = out;
+    c->arg[0] = x; c->arg[1] = c->p; c->arg[2] = c->q; c->res[0] = out;
     if (LC_VALID(c->arg, c->res, c->iw, c->w, 0)) return 0;
     for (int j = 0; j < c->nc; j++) if (!(out[j] > 0)) return 0;
     return 1;
@@ -311,7 +342,13 @@ static int segment(ctx *c, double *x, int G, double max_steps, int mode, double 
     int n = c->n, next = 1, rejected = 0, st, always = grid || vout;
     double *y = c->y, *K = c->K, s = 0, h, since = 0;
     memcpy(y, x, sizeof(double) * (size_t)n);
-    if (rhs(c, y, K) || !all_finite(K, n)) return NONFINITE;
+    if (c->have_end) combine(c, c->Ge, K);  /* the fields here are known: the previous segment ended here */
+    else {
+        if (rhs(c, y, K)) return NONFINITE;
+        memcpy(c->Ge, c->Gb, sizeof(double) * (size_t)(n * c->m));
+        c->have_end = 1;
+    }
+    if (!all_finite(K, n)) return NONFINITE;
     int still = 1;
     for (int k = 0; k < n; k++) if (K[k] != 0) still = 0;
     if (still) {  /* no velocity: the state stays (uniqueness of the solution) */
@@ -338,6 +375,8 @@ static int segment(ctx *c, double *x, int G, double max_steps, int mode, double 
             continue;
         }
         c->nstep++;
+        memcpy(c->Ge, c->Gb, sizeof(double) * (size_t)(n * c->m));  /* G at y_new: the last evaluation of step() */
+        c->have_end = 1;
         double snew = last ? target : s + hh;
         int prepared = 0, check = always || c->bad;
         while (next <= G && (double)next / G <= snew && !check) { next++; since = 0; }
@@ -378,9 +417,10 @@ static double multiple(const double *a, const double *b, int m) {
     return c;
 }
 
-static double turning(ctx *c, const double *x, const double *u, double tau, const double *p) {
+/* after set_params of the stroke's parameters */
+static double turning(ctx *c, const double *x, const double *u, double tau) {
     double out = 0;
-    c->arg[0] = x; c->arg[1] = u; c->arg[2] = &tau; c->arg[3] = p; c->res[0] = &out;
+    c->arg[0] = x; c->arg[1] = u; c->arg[2] = &tau; c->arg[3] = c->p; c->arg[4] = c->q; c->res[0] = &out;
     if (LC_TURN(c->arg, c->res, c->iw, c->w, 0)) return NAN;
     return out;
 }
@@ -395,7 +435,8 @@ int CAT(LC_PREFIX, _strokes)(int N, int K, int G, int n, int m, int np, int nc, 
     ctx c;
     int over = 0;
     if (open_ctx(&c, n, m, np, nc, rtol, atol)) { close_ctx(&c); return -1; }
-    for (int j = 0; j < N; j++)
+    for (int j = 0; j < N; j++) {
+        set_params(&c, P + (size_t)j * np);
         for (int k = 0; k < K; k++) {
             const double *uk = U + ((size_t)j * K + k) * m;
             double tk = T[(size_t)j * K + k], r = -1;
@@ -404,10 +445,11 @@ int CAT(LC_PREFIX, _strokes)(int N, int K, int G, int n, int m, int np, int nc, 
                 if (c0 == c0 && ti > 0 && turn[(size_t)j * K + i] >= 0)
                     r = turn[(size_t)j * K + i] * fabs(c0) * (tk / ti);
             }
-            if (!(r >= 0)) r = turning(&c, X0 + (size_t)j * n, uk, tk, P + (size_t)j * np);
+            if (!(r >= 0)) r = turning(&c, X0 + (size_t)j * n, uk, tk);
             turn[(size_t)j * K + k] = r;
             if (r > limit) over = 1;
         }
+    }
     if (over) { close_ctx(&c); return BUDGET; }
     for (int j = 0; j < N; j++) {
         double *xx = c.xs;
@@ -415,7 +457,7 @@ int CAT(LC_PREFIX, _strokes)(int N, int K, int G, int n, int m, int np, int nc, 
         set_params(&c, P + (size_t)j * np);
         status[j] = OK;
         where[j] = 0;
-        if (!valid(&c, xx, c.v)) { status[j] = INVALID; where[j] = -1; continue; }
+        if (!start(&c, xx)) { status[j] = INVALID; where[j] = -1; continue; }
         double carry = 0;
         for (int k = 0; k < K; k++) {
             c.u = U + ((size_t)j * K + k) * m;
@@ -680,32 +722,31 @@ class NativeIntegrator:
 
 
 def _functions(system: DriftlessSystem, prefix: str, turning: bool = True) -> tuple[ca.Function, ...]:
-    """``<prefix>_rhs (x, u, T, p, q) -> (T·G(x)u, validity)``, ``<prefix>_valid (x, p) -> validity``,
-    ``<prefix>_turn (x, u, τ, p)``, ``<prefix>_params (p) -> q``; the validity values (min over each condition's
-    expressions) are computed with the field in ``_rhs`` (their common subexpressions shared, e.g. the resistance
-    matrix of a swimmer), and the subexpressions of ``_rhs`` in the parameters alone are ``q``, computed once per
-    stroke by ``_params`` (:func:`liecontrol._hoist.hoist`; the same values to the last bit)."""
+    """``<prefix>_rhs (x, p, q) -> (G(x) by columns, validity)``, ``<prefix>_valid (x, p, q) -> validity``,
+    ``<prefix>_turn (x, u, τ, p, q) -> τκ``, ``<prefix>_params (p) -> q``; the validity values (min over each
+    condition's expressions) are computed with the field in ``_rhs`` (their common subexpressions shared, e.g. the
+    resistance matrix of a swimmer), and the subexpressions of the three in the parameters alone are ``q``,
+    computed once per stroke by ``_params`` (:func:`liecontrol._hoist.hoist`; the same values to the last bit)."""
     from ._simulate import turning_function
 
     x, p = system.state, system.params
-    u, T = ca.SX.sym("u", system.n_inputs), ca.SX.sym("T")
+    u, tau = ca.SX.sym("u", system.n_inputs), ca.SX.sym("tau")
     G = ca.horzcat(*[system.fields[k] for k in system.field_names])
     conds = [ca.mmin(e) for e in system.validity_expressions.values()]
     cond = ca.vertcat(*conds) if conds else ca.SX(0, 1)
-    both = ca.cse(ca.vertcat(T * (G @ u), cond))
-    hoisted = hoist(both, p)
+    n, nc = system.dimension * system.n_inputs, cond.numel()
+    parts = [ca.vec(G), cond] + ([turning_function(system)(x, u, tau, p)] if turning else [])
+    every = ca.cse(ca.vertcat(*parts))
+    hoisted = hoist(every, p)  # one q for the three functions: each uses its part
     if hoisted is None:  # a call node: nothing hoisted
-        hoisted = Hoisted(both, ca.SX.sym("q", 0), ca.SX(0, 1))
-    both = ca.cse(hoisted.expression)
-    n = system.dimension
-    rhs = ca.Function(f"{prefix}_rhs", [x, u, T, p, hoisted.q], [ca.densify(both[:n]), ca.densify(both[n:])])
+        hoisted = Hoisted(every, ca.SX.sym("q", 0), ca.SX(0, 1))
+    every, q = ca.cse(hoisted.expression), hoisted.q
+    rhs = ca.Function(f"{prefix}_rhs", [x, p, q], [ca.densify(every[:n]), ca.densify(every[n : n + nc])])
     if not turning:
         return (rhs,)
     params = ca.Function(f"{prefix}_params", [p], [ca.densify(ca.cse(hoisted.values))])
-    valid = ca.Function(f"{prefix}_valid", [x, p], [ca.densify(ca.cse(cond))])
-    turn = turning_function(system)
-    xt, ut, tt, pt = (ca.SX.sym(nm, turn.size1_in(i)) for i, nm in enumerate(("x", "u", "tau", "p")))
-    turn = ca.Function(f"{prefix}_turn", [xt, ut, tt, pt], [ca.densify(turn(xt, ut, tt, pt))])
+    valid = ca.Function(f"{prefix}_valid", [x, p, q], [ca.densify(every[n : n + nc])])
+    turn = ca.Function(f"{prefix}_turn", [x, u, tau, p, q], [ca.densify(every[n + nc :])])
     return rhs, valid, turn, params
 
 

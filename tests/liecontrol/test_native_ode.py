@@ -174,9 +174,10 @@ def test_paper_stroke_on_both_integrators(warm):
 @needs_cc
 def test_a_gently_turning_segment_is_tried_in_one_step(warm):
     """A stroke's first segment starts with one step over the whole segment when its velocity turns by less than
-    WHOLE_TURN radians. On the paper stroke each segment then passes the error test in one step (4 steps, 4·13
-    right-hand sides: f at the start and 12 stages; no dense output, every state valid), and the end state is
-    CVODES' at rtol 1e-13 to 1e-12."""
+    WHOLE_TURN radians. On the paper stroke each segment then passes the error test in one step (4 steps, 1 + 4·12
+    field evaluations: the start, whose fields also give the validity check and the first velocity, and 12 stages a
+    step, the last at the segment's end, whose fields give the next segment's first velocity; no dense output,
+    every state valid), and the end state is CVODES' at rtol 1e-13 to 1e-12."""
     sw = lc.load_system("purcell-wall")
     stroke = lc.commutator_stroke(sw, "[h_m,h_p]", 0.1)
     x0 = np.array([[0.0, 2.0, 0.0, 0.0, 0.0]])
@@ -185,7 +186,7 @@ def test_a_gently_turning_segment_is_tried_in_one_step(warm):
                                           np.asarray(stroke.durations, float)[None], p, rtol=1e-10, atol=1e-12,
                                           points=8, max_steps=10**4, limit=np.inf, dense=False)
     assert (out.turn < _native_ode.WHOLE_TURN).all()
-    assert out.counts.tolist() == [52, 4, 0]
+    assert out.counts.tolist() == [49, 4, 0]
     tight = simulate(sw, stroke, x0[0], rtol=1e-13, atol=1e-15, jit=False).final
     np.testing.assert_allclose(out.ends[0, -1], tight, rtol=0, atol=1e-12)
 
