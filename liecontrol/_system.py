@@ -489,10 +489,6 @@ class DriftlessSystem:
             On a wrong shape or non-finite coordinates.
         """
         n = self._dimension
-        if type(at) is np.ndarray and at.dtype == np.float64 and at.shape == (n,):  # the common case, quickly
-            if not (all(map(math.isfinite, at.tolist())) if n <= 64 else np.isfinite(at).all()):
-                raise InvalidInputError(f"{what} contains non-finite values; give finite coordinates")
-            return at[None, :], True
         if at is None:
             return self._default_point[None, :].copy(), True
         if isinstance(at, Mapping):
@@ -510,7 +506,7 @@ class DriftlessSystem:
                 f"{what} must have shape ({n},) or (N, {n}) for the {n} state variables "
                 f"({', '.join(self._state_names)}), got shape {arr.shape}"
             )
-        if not np.isfinite(pts).all():
+        if not (all(map(math.isfinite, pts.ravel().tolist())) if pts.size <= 64 else np.isfinite(pts).all()):
             raise InvalidInputError(f"{what} contains non-finite values; give finite coordinates")
         return pts, single
 
