@@ -220,7 +220,7 @@ class DriftlessSystem:
             self._param_names,
             self._metric,
         )
-        self._default_pmat: tuple[tuple[float, ...], np.ndarray] | None = None
+        self._default_pmat: tuple[dict[str, float], np.ndarray] | None = None
         self._symmetry = None if symmetry is None else _declared_symmetry(symmetry, self._state_names, self._name)
 
     # --------------------------------------------------------------- attributes
@@ -614,10 +614,10 @@ class DriftlessSystem:
         if params is not None and not isinstance(params, Mapping):
             raise ParameterError(f"`params` must be a mapping name -> value, got {type(params).__name__}")
         if not params:
-            values = tuple(self._param_defaults[p] for p in self._param_names)
-            cached = self._default_pmat  # (values, matrix); copies may change the defaults
-            if cached is None or cached[0] != values:
-                cached = self._default_pmat = (values, np.array(values, dtype=float).reshape(-1, 1))
+            cached = self._default_pmat  # (the defaults' dict, matrix): a copy with new defaults has a new dict
+            if cached is None or cached[0] is not self._param_defaults:
+                values = [self._param_defaults[p] for p in self._param_names]
+                cached = self._default_pmat = (self._param_defaults, np.array(values, dtype=float).reshape(-1, 1))
             mat = cached[1].copy()
             return (mat if n is None else np.repeat(mat, n, axis=1)), n
         params = dict(params) if isinstance(params, Mapping) else params
