@@ -228,8 +228,8 @@ def _compile_all(cc: str, sources: list[tuple[Path, str]]) -> None:
     while queue or running:
         while queue and len(running) < limit and failed is None:
             src, opt = queue.pop(0)
-            running.append(subprocess.Popen([cc, *opt.split(), "-fPIC", "-c", str(src), "-o", str(src.with_suffix(".o"))],
-                                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE))
+            command = [cc, *opt.split(), "-fPIC", "-c", str(src), "-o", str(src.with_suffix(".o"))]
+            running.append(subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE))
         if failed is not None:
             queue.clear()
         if not running:

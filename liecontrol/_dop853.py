@@ -23,8 +23,8 @@ WHOLE_TURN = 0.5
 integrated) below which a stroke's first segment starts with one step over the whole segment instead of the
 starting step of HNW II.4; the step-size control rejects it when it is too long. HNW's guess assumes every derivative
 as large as the first in units of the tolerance: on the paper stroke of ``purcell-wall`` (rtol 1e-10) it starts at
-about 0.03 of the segment and takes three steps where one passes the error test (64 right-hand sides a stroke
-instead of 92, the same end state to 1e-15; 2026-12-25)."""
+about 0.03 of the segment and takes three steps where one passes the error test (this change alone: 64 right-hand
+sides a stroke instead of 92, the same end state to 1e-15; 2026-12-25)."""
 
 
 def coefficients() -> dict[str, np.ndarray]:
