@@ -8,6 +8,7 @@ of the generated code, in ``$LIECONTROL_CACHE`` (default
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 import platform
@@ -57,14 +58,12 @@ def cache_dir() -> Path:
     return path
 
 
-_HOST_CPU: list[str | None] = []
-
-
+@functools.cache
 def host_cpu() -> str | None:
     """A digest of this machine's CPU (model and instruction-set flags) where code may be built for it, else None.
 
-    On Linux on x86-64 the native stroke integrator is compiled with ``-march=native`` (GCC and Clang; the
-    right-hand side of ``purcell-wall`` 8% faster with AVX2 and FMA than for the baseline x86-64, 2026-12-25), and
+    On Linux on x86-64 the native stroke integrator is compiled with ``-march=native`` (GCC and Clang; a paper
+    stroke of ``purcell-wall`` integrated 8% faster with AVX2 and FMA than for the baseline x86-64, 2026-12-25), and
     its library is cached under this digest, so a cache shared by different machines keeps one library per CPU.
     Elsewhere (another architecture or system, or no ``/proc/cpuinfo``) None: the portable flags only.
 
@@ -73,18 +72,14 @@ def host_cpu() -> str | None:
     str or None
         16 hexadecimal digits.
     """
-    if not _HOST_CPU:
-        found = None
-        if sys.platform.startswith("linux") and platform.machine() in ("x86_64", "AMD64"):
-            try:
-                text = Path("/proc/cpuinfo").read_text(errors="replace")
-            except OSError:
-                text = ""
-            lines = [ln for ln in text.splitlines() if ln.startswith(("model name", "flags"))][:2]
-            if len(lines) == 2:
-                found = hashlib.sha256("\n".join(lines).encode()).hexdigest()[:16]
-        _HOST_CPU.append(found)
-    return _HOST_CPU[0]
+    if not (sys.platform.startswith("linux") and platform.machine() in ("x86_64", "AMD64")):
+        return None
+    try:
+        text = Path("/proc/cpuinfo").read_text(errors="replace")
+    except OSError:
+        return None
+    lines = [ln for ln in text.splitlines() if ln.startswith(("model name", "flags"))][:2]
+    return hashlib.sha256("\n".join(lines).encode()).hexdigest()[:16] if len(lines) == 2 else None
 
 
 OPTIMISE_LIMIT = 20_000

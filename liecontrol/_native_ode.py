@@ -277,7 +277,7 @@ class NativeIntegrator:
         return end, grid.T, valid.T, int(code)
 
 
-def _functions(system: DriftlessSystem, prefix: str, turning: bool = True) -> tuple[ca.Function, ...]:
+def _functions(system: DriftlessSystem, prefix: str) -> tuple[ca.Function, ...]:
     """``<prefix>_rhs (x, p, q) -> (G(x) by columns, validity)``, ``<prefix>_valid (x, p, q) -> validity``,
     ``<prefix>_turn (x, u, τ, p, q) -> τκ``, ``<prefix>_params (p) -> q``; the validity values (min over each
     condition's expressions) are computed with the field in ``_rhs`` (their common subexpressions shared, e.g. the
@@ -290,19 +290,16 @@ def _functions(system: DriftlessSystem, prefix: str, turning: bool = True) -> tu
     G = ca.horzcat(*[system.fields[k] for k in system.field_names])
     conds = [ca.mmin(e) for e in system.validity_expressions.values()]
     cond = ca.vertcat(*conds) if conds else ca.SX(0, 1)
-    n, nc = system.dimension * system.n_inputs, cond.numel()
-    parts = [ca.vec(G), cond] + ([turning_function(system)(x, u, tau, p)] if turning else [])
-    every = ca.cse(ca.vertcat(*parts))
+    ng, nc = system.dimension * system.n_inputs, cond.numel()
+    every = ca.cse(ca.vertcat(ca.vec(G), cond, turning_function(system)(x, u, tau, p)))
     hoisted = hoist(every, p)  # one q for the three functions: each uses its part
     if hoisted is None:  # a call node: nothing hoisted
         hoisted = Hoisted(every, ca.SX.sym("q", 0), ca.SX(0, 1))
     every, q = ca.cse(hoisted.expression), hoisted.q
-    rhs = ca.Function(f"{prefix}_rhs", [x, p, q], [ca.densify(every[:n]), ca.densify(every[n : n + nc])])
-    if not turning:
-        return (rhs,)
+    rhs = ca.Function(f"{prefix}_rhs", [x, p, q], [ca.densify(every[:ng]), ca.densify(every[ng : ng + nc])])
     params = ca.Function(f"{prefix}_params", [p], [ca.densify(ca.cse(hoisted.values))])
-    valid = ca.Function(f"{prefix}_valid", [x, p, q], [ca.densify(every[n : n + nc])])
-    turn = ca.Function(f"{prefix}_turn", [x, u, tau, p, q], [ca.densify(every[n + nc :])])
+    valid = ca.Function(f"{prefix}_valid", [x, p, q], [ca.densify(every[ng : ng + nc])])
+    turn = ca.Function(f"{prefix}_turn", [x, u, tau, p, q], [ca.densify(every[ng + nc :])])
     return rhs, valid, turn, params
 
 
@@ -413,9 +410,13 @@ def native_integrator(system: DriftlessSystem, jit: bool | None, work: int = 0) 
 
 
 def _instructions(system: DriftlessSystem) -> int:
-    """Instructions of the right-hand side (the measure of :class:`liecontrol._jit.Heat`)."""
+    """Instructions of the right-hand side ``T·G(x)u`` that CVODES evaluates on the virtual machine meanwhile (the
+    measure of :class:`liecontrol._jit.Heat`; the fields' expressions are shared already, so no ``cse``: 0.5 ms
+    on ``purcell-wall``, where building the library's functions takes 0.14 s)."""
     with SYMBOLIC_LOCK:
-        return int(_functions(system, "lc", turning=False)[0].n_instructions())
+        u, T = ca.SX.sym("u", system.n_inputs), ca.SX.sym("T")
+        G = ca.horzcat(*[system.fields[k] for k in system.field_names])
+        return int(ca.Function("rhs", [system.state, u, T, system.params], [T * (G @ u)]).n_instructions())
 
 
 def _deferred_writer(system: DriftlessSystem) -> Callable[[Path], list[tuple[Path, str]]]:
